@@ -70,7 +70,11 @@ fn full_run_gives_finite_sensible_outputs() {
     // Outputs stay readable after termination.
     assert!(fmu.get(&["eta[1]"])[0].is_finite());
     assert!(fmu.log.errors().is_empty(), "{:?}", fmu.log.errors());
-    assert!(fmu.log.messages().iter().all(|m| m.format == "%s"));
+    assert!(fmu
+        .log
+        .messages()
+        .iter()
+        .all(|m| m.format == m.text.replace('%', "%%")));
     assert!(fmu
         .log
         .messages()
@@ -742,7 +746,7 @@ fn debug_logging_categories() {
     assert_eq!(messages.len(), 1);
     assert_eq!(messages[0].category, "logStatusError");
     assert_eq!(messages[0].instance, "walker");
-    assert_eq!(messages[0].format, "%s");
+    assert_eq!(messages[0].format, messages[0].text.replace('%', "%%"));
 
     let categories = [c"logEvents".as_ptr()];
     unsafe {

@@ -26,7 +26,7 @@
 use crate::fmi::behaviour::{ModelBox, ModelKind};
 use crate::fmi::codec::{Reader, Writer};
 use crate::fmi::description;
-use crate::fmi::logging::{Category, Logger};
+use crate::fmi::logging::Logger;
 use crate::fmi::model::{self, Phase, SetOutcome};
 use crate::fmi::state::{Call, State};
 use ::fmi::fmi2::binding::{
@@ -496,24 +496,10 @@ impl Instance {
         Ok(())
     }
 
-    /// `fmi2SetDebugLogging`; unknown category names are reported (with the
-    /// settings in force before the call) and ignored.
+    /// `fmi2SetDebugLogging`; unknown category names are reported by the
+    /// logger and ignored, and make the call return `fmi2Warning`.
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Outcome {
-        let unknown: Vec<&str> = categories
-            .iter()
-            .copied()
-            .filter(|name| Category::from_name(name).is_none())
-            .collect();
-        if !unknown.is_empty() {
-            self.logger.status(
-                fmi2Status_fmi2Warning,
-                &format!(
-                    "fmi2SetDebugLogging: unknown log categories ignored: {}",
-                    unknown.join(", ")
-                ),
-            );
-        }
-        self.logger.set_debug_logging(logging_on, categories);
+        let unknown = self.logger.set_debug_logging(logging_on, categories);
         Ok(if unknown.is_empty() {
             fmi2Status_fmi2OK
         } else {

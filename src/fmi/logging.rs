@@ -2,8 +2,10 @@
 //! FMI 2.0 log categories.
 //!
 //! The callback is a C variadic function taking a printf-style format. The
-//! text is always formatted in Rust and passed as the single argument of the
-//! format `"%s"`, so a `%` in a message is never interpreted.
+//! text is formatted in Rust and passed as the format itself, every `%`
+//! doubled and no further arguments: an importer that expands the format
+//! (vsnprintf) shows the text exactly, and one that shows the format as it is
+//! (many ctypes-based masters) still shows readable text instead of `%s`.
 
 use ::fmi::fmi2::binding::{
     fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status, fmi2Status_fmi2Discard,
@@ -120,20 +122,32 @@ impl Logger {
     /// `fmi2SetDebugLogging`. With no categories, every category is switched
     /// to `logging_on`. With categories and `logging_on`, exactly those are
     /// switched on; without `logging_on`, those are switched off. Unknown
-    /// names are returned (and left alone).
+    /// names are left alone, reported as a warning (through the settings in
+    /// force before the call, so that the warning is not switched off by the
+    /// call it explains) and returned.
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Vec<String> {
+        let unknown: Vec<String> = categories
+            .iter()
+            .filter(|name| Category::from_name(name).is_none())
+            .map(|name| (*name).to_owned())
+            .collect();
+        if !unknown.is_empty() {
+            self.status(
+                fmi2Status_fmi2Warning,
+                &format!(
+                    "fmi2SetDebugLogging: unknown log categories ignored: {}",
+                    unknown.join(", ")
+                ),
+            );
+        }
         if categories.is_empty() {
             self.enabled = if logging_on { Self::all_bits() } else { 0 };
             return Vec::new();
         }
-        let mut unknown = Vec::new();
-        let mut bits = 0;
-        for name in categories {
-            match Category::from_name(name) {
-                Some(c) => bits |= c.bit(),
-                None => unknown.push((*name).to_owned()),
-            }
-        }
+        let bits = categories
+            .iter()
+            .filter_map(|name| Category::from_name(name))
+            .fold(0, |bits, c| bits | c.bit());
         if logging_on {
             self.enabled = bits;
         } else {
@@ -154,19 +168,18 @@ impl Logger {
         let Some(callback) = self.callback else {
             return;
         };
-        let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        let format = printf_literal(message);
         let category = CString::new(category.name()).unwrap_or_default();
         // SAFETY: the importer's callback receives NUL-terminated strings
-        // that outlive the call, and the format "%s" consumes exactly the
-        // one string argument passed.
+        // that outlive the call, and the format, whose only directives are
+        // `%%`, consumes no variadic argument.
         unsafe {
             callback(
                 self.environment,
                 self.instance_name.as_ptr(),
                 status,
                 category.as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
+                format.as_ptr(),
             );
         }
     }
@@ -182,9 +195,23 @@ impl Logger {
     }
 }
 
+/// A printf format that prints `text` exactly: every `%` doubled, and a NUL
+/// (which would end the C string early) replaced by a space.
+pub fn printf_literal(text: &str) -> CString {
+    let escaped = text.replace('\0', " ").replace('%', "%%");
+    // No NUL is left, so this cannot fail.
+    CString::new(escaped).unwrap_or_default()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn printf_literal_doubles_every_percent() {
+        assert_eq!(printf_literal("100% %s %%d"), c"100%% %%s %%%%d".to_owned());
+        assert_eq!(printf_literal("a\0b"), c"a b".to_owned());
+    }
 
     #[test]
     fn category_switching() {

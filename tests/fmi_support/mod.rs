@@ -3,14 +3,14 @@
 //! FMU's messages.
 //!
 //! The FMI logger callback is a C variadic function, which stable Rust cannot
-//! define. The FMU always calls it with the format `"%s"` and the message as
-//! the single variadic argument. On the platforms the tests run on (x86-64
-//! System V and AArch64 Linux), the first six integer/pointer arguments of a
-//! variadic call travel in the same registers as those of a non-variadic
-//! call, so a non-variadic function with a sixth `*const c_char` parameter,
-//! transmuted to the variadic pointer type, receives the message there.
-//! [`collect`] also records the format string, and the tests check it is
-//! always `"%s"`.
+//! define. The FMU calls it with the message as the format (every `%`
+//! doubled) and no variadic arguments. On the platforms the tests run on
+//! (x86-64 System V and AArch64 Linux), the fixed integer/pointer arguments
+//! of a variadic call travel in the same registers as those of a
+//! non-variadic call, so a non-variadic function with the five fixed
+//! parameters, transmuted to the variadic pointer type, receives them.
+//! [`collect`] records the format string as received and the text a printf
+//! would print from it ([`printed`]).
 #![allow(dead_code)]
 
 pub mod calls;
@@ -86,6 +86,24 @@ unsafe fn owned(ptr: *const c_char) -> String {
     }
 }
 
+/// What printf prints from a format without arguments: `%%` is `%`; any
+/// other directive would read an argument that is not there, and is shown
+/// as `<directive without argument>` so that a test comparing texts fails.
+pub fn printed(format: &str) -> String {
+    let mut out = String::with_capacity(format.len());
+    let mut chars = format.chars();
+    while let Some(c) = chars.next() {
+        if c != '%' {
+            out.push(c);
+        } else if chars.next() == Some('%') {
+            out.push('%');
+        } else {
+            out.push_str("<directive without argument>");
+        }
+    }
+    out
+}
+
 /// The non-variadic stand-in for the logger (see the module documentation).
 unsafe extern "C" fn collect(
     environment: fmi2ComponentEnvironment,
@@ -93,27 +111,21 @@ unsafe extern "C" fn collect(
     status: fmi2Status,
     category: fmi2String,
     format: fmi2String,
-    text: *const c_char,
 ) {
     let log = &*(environment as *const Log);
+    let format = owned(format);
     let message = Message {
         instance: owned(instance),
         status,
         category: owned(category),
-        format: owned(format),
-        text: owned(text),
+        text: printed(&format),
+        format,
     };
     log.messages.lock().unwrap().push(message);
 }
 
-type PlainLogger = unsafe extern "C" fn(
-    fmi2ComponentEnvironment,
-    fmi2String,
-    fmi2Status,
-    fmi2String,
-    fmi2String,
-    *const c_char,
-);
+type PlainLogger =
+    unsafe extern "C" fn(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String);
 
 /// The logger as the FMI callback type.
 pub fn logger() -> fmi2CallbackLogger {
