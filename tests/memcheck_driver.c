@@ -2,8 +2,9 @@
  * A minimal FMI 2.0 co-simulation importer for tests/memcheck: loads the
  * FMU's shared library with dlopen and drives it through whole life cycles
  * (instantiate, initialize, simulate, get and set, FMU states saved,
- * restored, serialized and deserialized, misuse and refused values, a
- * failing integration, reset, terminate, free), two instances at once on
+ * restored, serialized and deserialized, misuse and refused values, freed
+ * state pointers, a failing integration, reset, terminate, free with states
+ * still live), two instances at once on
  * two threads. Run under valgrind it shows invalid accesses and leaks; on
  * its own it checks every status and exits non-zero on a surprise.
  *
@@ -108,15 +109,16 @@ typedef struct {
     int messages;
     int errors;
     int failures;
+    char last[2048]; /* the text of the last message, as printf formats it */
 } Run;
 
 static void logger(fmi2ComponentEnvironment environment, fmi2String instance, fmi2Status status,
                    fmi2String category, fmi2String format, ...) {
     Run *run = environment;
-    char text[2048];
+    char *text = run->last;
     va_list args;
     va_start(args, format);
-    vsnprintf(text, sizeof text, format, args);
+    vsnprintf(text, sizeof run->last, format, args);
     va_end(args);
     run->messages++;
     if (status == fmi2Error) {
@@ -240,11 +242,25 @@ static void fmu_states(Run *run, fmi2Component c, double *t) {
     /* A buffer too small, a NULL state. */
     EXPECT(run, fmi.SerializeFMUstate(c, saved, bytes, size / 2), fmi2Error);
     EXPECT(run, fmi.SetFMUstate(c, NULL), fmi2Error);
-    free(bytes);
+    fmi2FMUstate stale = saved;
     EXPECT(run, fmi.FreeFMUstate(c, &saved), fmi2OK);
     EXPECT(run, fmi.FreeFMUstate(c, &copy), fmi2OK);
     CHECK(run, saved == NULL && copy == NULL);
     EXPECT(run, fmi.FreeFMUstate(c, &copy), fmi2OK);
+
+    /* A freed state: refused without reading the freed memory (valgrind
+     * would report an invalid read), and the instance goes on. */
+    EXPECT(run, fmi.SetFMUstate(c, stale), fmi2Error);
+    CHECK(run, strstr(run->last, "fmi2SetFMUstate: FMUstate 0x") == run->last);
+    EXPECT(run, fmi.SerializedFMUstateSize(c, stale, &size), fmi2Error);
+    EXPECT(run, fmi.SerializeFMUstate(c, stale, bytes, size), fmi2Error);
+    fmi2FMUstate slot = stale;
+    EXPECT(run, fmi.GetFMUstate(c, &slot), fmi2Error);
+    EXPECT(run, fmi.DeSerializeFMUstate(c, bytes, size, &slot), fmi2Error);
+    EXPECT(run, fmi.FreeFMUstate(c, &slot), fmi2Error);
+    CHECK(run, slot == stale);
+    free(bytes);
+    steps(run, c, t, 5, 0.02);
 }
 
 /* Refused arguments: fmi2Error, and the instance goes on. */
@@ -296,9 +312,13 @@ static void *life(void *argument) {
     fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, run};
     const fmi2String categories[] = {"logStatusError", "logAll"};
 
-    /* Refused instantiations. */
+    /* Refused instantiations; the refused GUID, printf directives and all,
+     * comes back as it was given. */
     CHECK(run, fmi.Instantiate(run->name, fmi2CoSimulation, "{not-the-guid}", NULL, &callbacks,
                                fmi2False, fmi2True) == NULL);
+    CHECK(run, fmi.Instantiate(run->name, fmi2CoSimulation, "{50% %s %% %n %d}", NULL,
+                               &callbacks, fmi2False, fmi2True) == NULL);
+    CHECK(run, strstr(run->last, "GUID \"{50% %s %% %n %d}\" does not match") != NULL);
     CHECK(run, fmi.Instantiate(run->name, fmi2ModelExchange, guid, NULL, &callbacks, fmi2False,
                                fmi2True) == NULL);
     CHECK(run, fmi.Instantiate(run->name, fmi2CoSimulation, guid, NULL, NULL, fmi2False,
@@ -365,6 +385,13 @@ static void *life(void *argument) {
         EXPECT(run, fmi.DoStep(c, t, 0.1, fmi2True), fmi2Error);
         EXPECT(run, fmi.Reset(c), fmi2OK);
     }
+    /* States never freed by the importer are freed with the instance. */
+    fmi2FMUstate left = NULL, restored = NULL;
+    EXPECT(run, fmi.GetFMUstate(c, &left), fmi2OK);
+    size_t size = 0;
+    fmi2Byte *bytes = serialize(run, c, left, &size);
+    EXPECT(run, fmi.DeSerializeFMUstate(c, bytes, size, &restored), fmi2OK);
+    free(bytes);
     fmi.FreeInstance(c);
     return NULL;
 }
@@ -417,7 +444,7 @@ int main(int argc, char **argv) {
     LOAD(SetTime);
 
     fmi.FreeInstance(NULL);
-    Run runs[2] = {{"walker one", 0, 0, 0}, {"walker two", 0, 0, 0}};
+    Run runs[2] = {{"walker one", 0, 0, 0, ""}, {"walker two", 0, 0, 0, ""}};
     pthread_t threads[2];
     for (int i = 0; i < 2; i++) {
         pthread_create(&threads[i], NULL, life, &runs[i]);

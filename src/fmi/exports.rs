@@ -11,15 +11,16 @@
 //! These functions are meant to be called by an FMI importer, and their
 //! contract is the FMI 2.0 standard's: `c` is NULL or a pointer returned by
 //! [`fmi2Instantiate`] and not yet freed; arrays have the given length;
-//! strings are NUL-terminated; an `fmi2FMUstate` comes from
-//! [`fmi2GetFMUstate`] or [`fmi2DeSerializeFMUstate`]. NULL components and
-//! NULL arrays of non-zero length are refused with `fmi2Error`.
+//! strings are NUL-terminated. NULL components and NULL arrays of non-zero
+//! length are refused with `fmi2Error`. An `fmi2FMUstate` is never
+//! dereferenced: it is looked up among the instance's live states, so a
+//! foreign or freed one is refused with `fmi2Error` too.
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use crate::fmi::behaviour::{self, ModelKind};
 use crate::fmi::description;
-use crate::fmi::instance::{Failure, Instance, Outcome, SavedState};
+use crate::fmi::instance::{Failure, Instance, Outcome};
 use crate::fmi::logging::Logger;
 use crate::fmi::state::Call;
 use ::fmi::fmi2::binding::{
@@ -79,20 +80,6 @@ unsafe fn with_instance(
         Some(instance) => instance.dispatch(call, body),
         None => fmi2Status_fmi2Error,
     }
-}
-
-/// A saved state handed out by this library.
-unsafe fn saved<'a>(state: fmi2FMUstate) -> Result<&'a mut SavedState, Failure> {
-    (state as *mut SavedState)
-        .as_mut()
-        .filter(|s| s.is_valid())
-        .ok_or_else(|| {
-            Failure::Refused(
-                "FMUstate is NULL or was not made by fmi2GetFMUstate/fmi2DeSerializeFMUstate of \
-                 this FMU (or has been freed)"
-                    .to_owned(),
-            )
-        })
 }
 
 // ---------------------------------------------------------------------------
@@ -422,12 +409,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 ) -> fmi2Status {
     with_instance(c, Call::GetFmuState, |instance| {
         let slot = target(FMUstate, "FMUstate")?;
-        let core = instance.snapshot();
-        if slot.is_null() {
-            *slot = Box::into_raw(Box::new(SavedState::new(core))) as fmi2FMUstate;
-        } else {
-            saved(*slot)?.core = core;
-        }
+        *slot = instance.get_fmu_state(*slot)?;
         Ok(OK)
     })
 }
@@ -435,8 +417,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     with_instance(c, Call::SetFmuState, |instance| {
-        let state = saved(FMUstate)?;
-        instance.restore(&state.core)
+        instance.set_fmu_state(FMUstate)
     })
 }
 
@@ -445,13 +426,12 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Call::FreeFmuState, |_| {
+    with_instance(c, Call::FreeFmuState, |instance| {
         let slot = target(FMUstate, "FMUstate")?;
         if slot.is_null() {
             return Ok(OK);
         }
-        let state = saved(*slot)? as *mut SavedState;
-        drop(Box::from_raw(state));
+        instance.free_fmu_state(*slot)?;
         *slot = std::ptr::null_mut();
         Ok(OK)
     })
@@ -464,9 +444,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     size: *mut usize,
 ) -> fmi2Status {
     with_instance(c, Call::SerializedFmuStateSize, |instance| {
-        let state = saved(FMUstate)?;
         let size = target(size, "size")?;
-        *size = instance.serialize(&state.core).len();
+        *size = instance.serialize_fmu_state(FMUstate)?.len();
         Ok(OK)
     })
 }
@@ -479,8 +458,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     size: usize,
 ) -> fmi2Status {
     with_instance(c, Call::SerializeFmuState, |instance| {
-        let state = saved(FMUstate)?;
-        let bytes = instance.serialize(&state.core);
+        let bytes = instance.serialize_fmu_state(FMUstate)?;
         if size < bytes.len() {
             return Err(format!(
                 "the buffer of {size} bytes is too small: the state needs {} bytes \
@@ -505,12 +483,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     with_instance(c, Call::DeSerializeFmuState, |instance| {
         let bytes = input(serializedState.cast::<u8>(), size, "serializedState")?;
         let slot = target(FMUstate, "FMUstate")?;
-        let core = instance.deserialize(bytes)?;
-        if slot.is_null() {
-            *slot = Box::into_raw(Box::new(SavedState::new(core))) as fmi2FMUstate;
-        } else {
-            saved(*slot)?.core = core;
-        }
+        *slot = instance.deserialize_fmu_state(bytes, *slot)?;
         Ok(OK)
     })
 }

@@ -28,9 +28,10 @@ use crate::fmi::codec::{Reader, Writer};
 use crate::fmi::description;
 use crate::fmi::logging::Logger;
 use crate::fmi::model::{self, Phase, SetOutcome};
+use crate::fmi::saved_states::SavedStates;
 use crate::fmi::state::{Call, State};
 use ::fmi::fmi2::binding::{
-    fmi2Status, fmi2StatusKind, fmi2StatusKind_fmi2DoStepStatus,
+    fmi2FMUstate, fmi2Status, fmi2StatusKind, fmi2StatusKind_fmi2DoStepStatus,
     fmi2StatusKind_fmi2LastSuccessfulTime, fmi2StatusKind_fmi2PendingStatus,
     fmi2StatusKind_fmi2Terminated, fmi2Status_fmi2Discard, fmi2Status_fmi2Error,
     fmi2Status_fmi2Fatal, fmi2Status_fmi2OK, fmi2Status_fmi2Warning,
@@ -271,35 +272,6 @@ fn percent_decode(text: &str) -> Option<Vec<u8>> {
     Some(out)
 }
 
-/// A boxed FMU state handed out by `fmi2GetFMUstate`; the marker catches
-/// pointers that were not made here.
-#[derive(Debug)]
-pub struct SavedState {
-    marker: u64,
-    pub core: Core,
-}
-
-const SAVED_STATE_MARKER: u64 = u64::from_le_bytes(*b"HSIstate");
-
-impl SavedState {
-    pub fn new(core: Core) -> Self {
-        Self {
-            marker: SAVED_STATE_MARKER,
-            core,
-        }
-    }
-
-    pub fn is_valid(&self) -> bool {
-        self.marker == SAVED_STATE_MARKER
-    }
-}
-
-impl Drop for SavedState {
-    fn drop(&mut self) {
-        self.marker = 0;
-    }
-}
-
 /// Why a call returned `fmi2Error` (see the module documentation).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Failure {
@@ -332,6 +304,8 @@ pub struct Instance {
     guid: String,
     resources: Option<PathBuf>,
     core: Core,
+    /// The FMU states handed out and not yet freed; freed with the instance.
+    states: SavedStates<Core>,
 }
 
 impl Instance {
@@ -365,6 +339,7 @@ impl Instance {
             guid,
             resources,
             core,
+            states: SavedStates::default(),
         })
     }
 
@@ -724,21 +699,52 @@ impl Instance {
         Ok(fmi2Status_fmi2OK)
     }
 
-    pub fn snapshot(&self) -> Core {
-        self.core.clone()
+    /// `fmi2GetFMUstate`: the instance as it is now, in a new state when
+    /// `existing` is NULL, else in `existing` (refused unless it is one of
+    /// this instance's live states).
+    pub fn get_fmu_state(&mut self, existing: fmi2FMUstate) -> Result<fmi2FMUstate, Failure> {
+        let now = self.core.clone();
+        self.keep_state(now, existing)
     }
 
-    pub fn restore(&mut self, core: &Core) -> Outcome {
-        self.core = core.clone();
+    /// `fmi2SetFMUstate` of one of this instance's live states.
+    pub fn set_fmu_state(&mut self, state: fmi2FMUstate) -> Outcome {
+        self.core = self.states.get(state)?.clone();
         Ok(fmi2Status_fmi2OK)
     }
 
-    pub fn serialize(&self, core: &Core) -> Vec<u8> {
-        serialize(core, &self.guid)
+    /// `fmi2FreeFMUstate` of one of this instance's live states.
+    pub fn free_fmu_state(&mut self, state: fmi2FMUstate) -> Outcome {
+        self.states.remove(state)?;
+        Ok(fmi2Status_fmi2OK)
     }
 
-    pub fn deserialize(&self, bytes: &[u8]) -> Result<Core, String> {
-        deserialize(bytes, self.kind)
+    /// The serialized bytes of one of this instance's live states.
+    pub fn serialize_fmu_state(&self, state: fmi2FMUstate) -> Result<Vec<u8>, Failure> {
+        Ok(serialize(self.states.get(state)?, &self.guid))
+    }
+
+    /// `fmi2DeSerializeFMUstate`: the state in `bytes`, kept like
+    /// [`Instance::get_fmu_state`] keeps the current one.
+    pub fn deserialize_fmu_state(
+        &mut self,
+        bytes: &[u8],
+        existing: fmi2FMUstate,
+    ) -> Result<fmi2FMUstate, Failure> {
+        if !existing.is_null() {
+            self.states.get(existing)?;
+        }
+        let core = deserialize(bytes, self.kind)?;
+        self.keep_state(core, existing)
+    }
+
+    fn keep_state(&mut self, core: Core, existing: fmi2FMUstate) -> Result<fmi2FMUstate, Failure> {
+        if existing.is_null() {
+            Ok(self.states.insert(core))
+        } else {
+            *self.states.get_mut(existing)? = core;
+            Ok(existing)
+        }
     }
 
     fn discard(&self, call: Call, message: &str) -> Outcome {

@@ -2,8 +2,9 @@
 //!
 //! The split follows the Modelica Reference FMUs: the model part
 //! ([`variables`], [`model`]) knows the variables and the physics; the shared
-//! glue ([`state`], [`instance`], [`logging`], [`codec`], [`exports`]) knows
-//! the FMI state machine, logging, FMU states and the C functions; the
+//! glue ([`state`], [`instance`], [`saved_states`], [`logging`], [`codec`],
+//! [`exports`]) knows the FMI state machine, logging, FMU states and the C
+//! functions; the
 //! packaging part ([`description`], [`package`]) writes the model
 //! description, the documentation and the `.fmu` archive from the same
 //! variable table.
@@ -17,6 +18,7 @@ pub mod instance;
 pub mod logging;
 pub mod model;
 pub mod package;
+pub mod saved_states;
 pub mod state;
 pub mod variables;
 pub mod walker;
