@@ -2,5 +2,7 @@
 //! flexible footbridge (point-mass walker on a modal deck), and its FMI 2.0
 //! co-simulation interface.
 
+#![deny(unsafe_op_in_unsafe_fn)]
+
 pub mod fmi;
 pub mod physics;

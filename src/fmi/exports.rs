@@ -6,17 +6,18 @@
 //! over to [`Instance::dispatch`], which enforces the state machine and
 //! catches panics, so no panic crosses the C boundary.
 //!
-//! # Safety
-//!
-//! These functions are meant to be called by an FMI importer, and their
-//! contract is the FMI 2.0 standard's: `c` is NULL or a pointer returned by
-//! [`fmi2Instantiate`] and not yet freed; arrays have the given length;
-//! strings are NUL-terminated. NULL components and NULL arrays of non-zero
-//! length are refused with `fmi2Error`. An `fmi2FMUstate` is never
-//! dereferenced: it is looked up among the instance's live states, so a
-//! foreign or freed one is refused with `fmi2Error` too.
+//! The functions are `unsafe` because they trust the importer with what C
+//! cannot check, the FMI 2.0 standard's contract, which each function's
+//! `# Safety` section states for its arguments. Throughout, "a live
+//! instance" means a pointer returned by [`fmi2Instantiate`], not yet
+//! passed to [`fmi2FreeInstance`], and not in another call at the same time
+//! (the standard lets a master use an instance from one thread at a time).
+//! NULL instances and NULL arrays of non-zero length are refused with
+//! `fmi2Error`. An `fmi2FMUstate` is never dereferenced: it is looked up
+//! among the instance's live states, so a foreign or freed one is refused
+//! with `fmi2Error` too.
 
-#![allow(non_snake_case, clippy::missing_safety_doc)]
+#![allow(non_snake_case)]
 
 use crate::fmi::behaviour::{self, ModelKind};
 use crate::fmi::description;
@@ -34,49 +35,85 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 const OK: fmi2Status = fmi2Status_fmi2OK;
 
 /// A C string, if not NULL.
+///
+/// # Safety
+///
+/// `ptr` is NULL or points to a NUL-terminated string.
 unsafe fn text(ptr: *const c_char) -> Option<String> {
     if ptr.is_null() {
         None
     } else {
-        Some(CStr::from_ptr(ptr).to_string_lossy().into_owned())
+        // SAFETY: not NULL, and NUL-terminated by this function's contract.
+        let text = unsafe { CStr::from_ptr(ptr) };
+        Some(text.to_string_lossy().into_owned())
     }
 }
 
 /// `n` elements at `ptr`; NULL is refused unless `n == 0`.
+///
+/// # Safety
+///
+/// `ptr` is NULL or points to `n` initialised elements that nothing
+/// writes during `'a`.
 unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
     if n == 0 {
         Ok(&[])
     } else if ptr.is_null() {
         Err(Failure::Refused(format!("{what} is NULL but nvr = {n}")))
     } else {
-        Ok(std::slice::from_raw_parts(ptr, n))
+        // SAFETY: not NULL, and `n` readable elements by this function's
+        // contract.
+        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
     }
 }
 
 /// `n` writable elements at `ptr`; NULL is refused unless `n == 0`.
+///
+/// # Safety
+///
+/// `ptr` is NULL or points to `n` initialised elements that nothing else
+/// reads or writes during `'a`.
 unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Failure> {
     if n == 0 {
         Ok(&mut [])
     } else if ptr.is_null() {
         Err(Failure::Refused(format!("{what} is NULL but nvr = {n}")))
     } else {
-        Ok(std::slice::from_raw_parts_mut(ptr, n))
+        // SAFETY: not NULL, and `n` writable elements used by nothing else,
+        // by this function's contract.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
     }
 }
 
-/// A writable single value.
+/// A writable single value; NULL is refused.
+///
+/// # Safety
+///
+/// `ptr` is NULL or points to an initialised value that nothing else reads
+/// or writes during `'a`.
 unsafe fn target<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, Failure> {
-    ptr.as_mut()
-        .ok_or_else(|| Failure::Refused(format!("{what} is NULL")))
+    // SAFETY: NULL or a valid, unshared value, by this function's contract.
+    unsafe { ptr.as_mut() }.ok_or_else(|| Failure::Refused(format!("{what} is NULL")))
 }
 
-/// Runs `body` on the instance behind `c` (NULL: `fmi2Error`).
-unsafe fn with_instance(
-    c: fmi2Component,
+/// The instance behind `c`, if not NULL.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance (see the module documentation).
+unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    // SAFETY: a live instance is a `Box<Instance>` made by `fmi2Instantiate`
+    // that no other call uses, by this function's contract.
+    unsafe { c.cast::<Instance>().as_mut() }
+}
+
+/// Runs `body` on the instance (NULL: `fmi2Error`).
+fn dispatch(
+    instance: Option<&mut Instance>,
     call: Call,
     body: impl FnOnce(&mut Instance) -> Outcome,
 ) -> fmi2Status {
-    match (c as *mut Instance).as_mut() {
+    match instance {
         Some(instance) => instance.dispatch(call, body),
         None => fmi2Status_fmi2Error,
     }
@@ -98,6 +135,14 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
 // ---------------------------------------------------------------------------
 // Creation, destruction, logging
 
+/// `fmi2Instantiate`.
+///
+/// # Safety
+///
+/// `instanceName`, `fmuGUID` and `fmuResourceLocation` are NULL or
+/// NUL-terminated strings; `functions` is NULL or points to callbacks whose
+/// `logger` and `componentEnvironment` stay valid until the instance is
+/// freed.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instanceName: fmi2String,
@@ -108,15 +153,16 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: fmi2Boolean,
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
+    // SAFETY: NULL or a NUL-terminated string (the caller's contract).
+    let name = unsafe { text(instanceName) };
+    // SAFETY: as above.
+    let guid = unsafe { text(fmuGUID) };
+    // SAFETY: as above.
+    let resources = unsafe { text(fmuResourceLocation) };
+    // SAFETY: NULL or valid callbacks (the caller's contract).
+    let functions = unsafe { functions.as_ref() };
     let created = catch_unwind(AssertUnwindSafe(|| {
-        instantiate(
-            instanceName,
-            fmuType,
-            fmuGUID,
-            fmuResourceLocation,
-            functions,
-            loggingOn != 0,
-        )
+        instantiate(name, fmuType, guid, resources, functions, loggingOn != 0)
     }));
     match created {
         Ok(Some(instance)) => Box::into_raw(instance) as fmi2Component,
@@ -124,17 +170,17 @@ pub unsafe extern "C" fn fmi2Instantiate(
     }
 }
 
-unsafe fn instantiate(
-    instance_name: fmi2String,
+fn instantiate(
+    name: Option<String>,
     fmu_type: fmi2Type,
-    guid: fmi2String,
-    resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
+    given: Option<String>,
+    resources: Option<String>,
+    functions: Option<&fmi2CallbackFunctions>,
     logging_on: bool,
 ) -> Option<Box<Instance>> {
     // Without callbacks there is no way to report anything.
-    let functions = functions.as_ref()?;
-    let name = text(instance_name).unwrap_or_default();
+    let functions = functions?;
+    let name = name.unwrap_or_default();
     let logger = Logger::new(
         functions.logger,
         functions.componentEnvironment,
@@ -149,7 +195,6 @@ unsafe fn instantiate(
         return refuse("instanceName is NULL or empty".to_owned());
     }
     // The GUID names the model: the same library is packaged once per model.
-    let given = text(guid);
     let kind = given.as_deref().and_then(behaviour::by_guid);
     if fmu_type != fmi2Type_fmi2CoSimulation {
         return refuse(format!(
@@ -172,7 +217,6 @@ unsafe fn instantiate(
             description::MODEL_NAME
         ));
     };
-    let resources = text(resource_location);
     match Instance::new(logger, kind, resources.as_deref()) {
         Ok(instance) => Some(Box::new(instance)),
         Err((logger, message)) => {
@@ -182,16 +226,28 @@ unsafe fn instantiate(
     }
 }
 
+/// `fmi2FreeInstance`: frees the instance and the FMU states it still has.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; it is not used after this call.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        drop(Box::from_raw(c as *mut Instance));
-    }));
+    // SAFETY: a live instance is the `Box<Instance>` that `fmi2Instantiate`
+    // leaked, given back exactly once (the caller's contract).
+    let instance = unsafe { Box::from_raw(c.cast::<Instance>()) };
+    let _ = catch_unwind(AssertUnwindSafe(|| drop(instance)));
 }
 
+/// `fmi2SetDebugLogging`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `categories` is NULL or holds `nCategories`
+/// pointers, each NULL or a NUL-terminated string.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetDebugLogging(
     c: fmi2Component,
@@ -199,11 +255,18 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     nCategories: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Call::SetDebugLogging, |instance| {
-        let pointers = input(categories, nCategories, "categories[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetDebugLogging, |instance| {
+        // SAFETY: `categories` is NULL or holds `nCategories` elements (the
+        // caller's contract).
+        let pointers = unsafe { input(categories, nCategories, "categories[]") }?;
         let mut names = Vec::with_capacity(pointers.len());
         for (i, &p) in pointers.iter().enumerate() {
-            names.push(text(p).ok_or_else(|| format!("categories[{i}] is NULL"))?);
+            // SAFETY: each entry is NULL or a NUL-terminated string (the
+            // caller's contract).
+            let name = unsafe { text(p) };
+            names.push(name.ok_or_else(|| format!("categories[{i}] is NULL"))?);
         }
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
         instance.set_debug_logging(loggingOn != 0, &names)
@@ -213,6 +276,11 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 // ---------------------------------------------------------------------------
 // Initialization, termination, reset
 
+/// `fmi2SetupExperiment`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
@@ -222,7 +290,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::SetupExperiment, |instance| {
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetupExperiment, |instance| {
         instance.setup_experiment(
             (toleranceDefined != 0).then_some(tolerance),
             startTime,
@@ -231,37 +301,70 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     })
 }
 
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(
-        c,
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(
+        instance,
         Call::EnterInitializationMode,
         Instance::enter_initialization_mode,
     )
 }
 
+/// `fmi2ExitInitializationMode`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    with_instance(
-        c,
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(
+        instance,
         Call::ExitInitializationMode,
         Instance::exit_initialization_mode,
     )
 }
 
+/// `fmi2Terminate`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Call::Terminate, Instance::terminate)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::Terminate, Instance::terminate)
 }
 
+/// `fmi2Reset`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Call::Reset, Instance::reset)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::Reset, Instance::reset)
 }
 
 // ---------------------------------------------------------------------------
 // Getting and setting variable values
 
+/// `fmi2GetReal`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -269,13 +372,22 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::GetReal, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let values = output(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetReal, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
+        let values = unsafe { output(value, nvr, "value[]") }?;
         instance.get_real(vrs, values)
     })
 }
 
+/// `fmi2GetInteger`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetInteger(
     c: fmi2Component,
@@ -283,13 +395,22 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, Call::GetInteger, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let values = output(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetInteger, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
+        let values = unsafe { output(value, nvr, "value[]") }?;
         instance.get_integer(vrs, values)
     })
 }
 
+/// `fmi2GetBoolean`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBoolean(
     c: fmi2Component,
@@ -297,9 +418,13 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Call::GetBoolean, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let values = output(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetBoolean, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
+        let values = unsafe { output(value, nvr, "value[]") }?;
         let mut flags = vec![false; nvr];
         let status = instance.get_boolean(vrs, &mut flags)?;
         for (out, flag) in values.iter_mut().zip(flags) {
@@ -320,6 +445,11 @@ fn no_string_variable(kind: &ModelKind, vr: fmi2ValueReference) -> Failure {
     Failure::Refused(format!("{what}; this FMU has no String variables"))
 }
 
+/// `fmi2GetString` (there are no String variables).
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetString(
     c: fmi2Component,
@@ -327,9 +457,13 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Call::GetString, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        output(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetString, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
+        unsafe { output(value, nvr, "value[]") }?;
         match vrs.first() {
             Some(&first) => Err(no_string_variable(instance.kind(), first)),
             None => Ok(OK),
@@ -337,6 +471,11 @@ pub unsafe extern "C" fn fmi2GetString(
     })
 }
 
+/// `fmi2SetReal`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetReal(
     c: fmi2Component,
@@ -344,13 +483,22 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::SetReal, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let values = input(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetReal, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
+        let values = unsafe { input(value, nvr, "value[]") }?;
         instance.set_real(vrs, values)
     })
 }
 
+/// `fmi2SetInteger`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetInteger(
     c: fmi2Component,
@@ -358,13 +506,22 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, Call::SetInteger, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        input(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetInteger, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
+        unsafe { input(value, nvr, "value[]") }?;
         instance.set_integer(vrs)
     })
 }
 
+/// `fmi2SetBoolean`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetBoolean(
     c: fmi2Component,
@@ -372,9 +529,13 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Call::SetBoolean, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let values: Vec<bool> = input(value, nvr, "value[]")?
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetBoolean, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
+        let values: Vec<bool> = unsafe { input(value, nvr, "value[]") }?
             .iter()
             .map(|&v| v != 0)
             .collect();
@@ -382,6 +543,11 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     })
 }
 
+/// `fmi2SetString` (there are no String variables).
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetString(
     c: fmi2Component,
@@ -389,9 +555,13 @@ pub unsafe extern "C" fn fmi2SetString(
     nvr: usize,
     value: *const fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Call::SetString, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        input(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetString, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
+        unsafe { input(value, nvr, "value[]") }?;
         match vrs.first() {
             Some(&first) => Err(no_string_variable(instance.kind(), first)),
             None => Ok(OK),
@@ -402,32 +572,56 @@ pub unsafe extern "C" fn fmi2SetString(
 // ---------------------------------------------------------------------------
 // FMU state
 
+/// `fmi2GetFMUstate`: a new state if `*FMUstate` is NULL, else the
+/// instance's live state `*FMUstate` overwritten.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `FMUstate` is NULL or points to a writable `fmi2FMUstate`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Call::GetFmuState, |instance| {
-        let slot = target(FMUstate, "FMUstate")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetFmuState, |instance| {
+        // SAFETY: `FMUstate` is NULL or valid for one value (the caller's contract).
+        let slot = unsafe { target(FMUstate, "FMUstate") }?;
         *slot = instance.get_fmu_state(*slot)?;
         Ok(OK)
     })
 }
 
+/// `fmi2SetFMUstate` of one of the instance's live states.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    with_instance(c, Call::SetFmuState, |instance| {
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetFmuState, |instance| {
         instance.set_fmu_state(FMUstate)
     })
 }
 
+/// `fmi2FreeFMUstate` of one of the instance's live states.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `FMUstate` is NULL or points to a writable `fmi2FMUstate`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Call::FreeFmuState, |instance| {
-        let slot = target(FMUstate, "FMUstate")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::FreeFmuState, |instance| {
+        // SAFETY: `FMUstate` is NULL or valid for one value (the caller's contract).
+        let slot = unsafe { target(FMUstate, "FMUstate") }?;
         if slot.is_null() {
             return Ok(OK);
         }
@@ -437,19 +631,32 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
     })
 }
 
+/// `fmi2SerializedFMUstateSize`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `size` is NULL or points to a writable `size_t`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, Call::SerializedFmuStateSize, |instance| {
-        let size = target(size, "size")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SerializedFmuStateSize, |instance| {
+        // SAFETY: `size` is NULL or valid for one value (the caller's contract).
+        let size = unsafe { target(size, "size") }?;
         *size = instance.serialize_fmu_state(FMUstate)?.len();
         Ok(OK)
     })
 }
 
+/// `fmi2SerializeFMUstate`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `serializedState` is NULL or holds `size` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(
     c: fmi2Component,
@@ -457,7 +664,9 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
-    with_instance(c, Call::SerializeFmuState, |instance| {
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SerializeFmuState, |instance| {
         let bytes = instance.serialize_fmu_state(FMUstate)?;
         if size < bytes.len() {
             return Err(format!(
@@ -467,12 +676,23 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             )
             .into());
         }
-        let buffer = output(serializedState.cast::<u8>(), bytes.len(), "serializedState")?;
+        // SAFETY: `serializedState` is NULL or holds `size` >= `bytes.len()`
+        // writable bytes (the caller's contract).
+        let buffer =
+            unsafe { output(serializedState.cast::<u8>(), bytes.len(), "serializedState") }?;
         buffer.copy_from_slice(&bytes);
         Ok(OK)
     })
 }
 
+/// `fmi2DeSerializeFMUstate`: into a new state if `*FMUstate` is NULL,
+/// else into the instance's live state `*FMUstate`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `serializedState` is NULL or holds `size`
+/// bytes; `FMUstate` is
+/// NULL or points to a writable `fmi2FMUstate`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     c: fmi2Component,
@@ -480,14 +700,23 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
-    with_instance(c, Call::DeSerializeFmuState, |instance| {
-        let bytes = input(serializedState.cast::<u8>(), size, "serializedState")?;
-        let slot = target(FMUstate, "FMUstate")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::DeSerializeFmuState, |instance| {
+        // SAFETY: `serializedState` is NULL or holds `size` elements (the caller's contract).
+        let bytes = unsafe { input(serializedState.cast::<u8>(), size, "serializedState") }?;
+        // SAFETY: `FMUstate` is NULL or valid for one value (the caller's contract).
+        let slot = unsafe { target(FMUstate, "FMUstate") }?;
         *slot = instance.deserialize_fmu_state(bytes, *slot)?;
         Ok(OK)
     })
 }
 
+/// `fmi2GetDirectionalDerivative`: not provided.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the arrays are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
@@ -498,7 +727,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvKnown: *const fmi2Real,
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::GetDirectionalDerivative, |_| {
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetDirectionalDerivative, |_| {
         Err(
             "directional derivatives are not provided (providesDirectionalDerivative is false)"
                 .into(),
@@ -509,6 +740,12 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
 // ---------------------------------------------------------------------------
 // Co-simulation
 
+/// `fmi2SetRealInputDerivatives`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `order` and `value` are NULL or
+/// hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     c: fmi2Component,
@@ -517,14 +754,25 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     order: *const fmi2Integer,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::SetRealInputDerivatives, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let orders = input(order, nvr, "order[]")?;
-        let values = input(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetRealInputDerivatives, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `order` is NULL or holds `nvr` elements (the caller's contract).
+        let orders = unsafe { input(order, nvr, "order[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
+        let values = unsafe { input(value, nvr, "value[]") }?;
         instance.set_input_derivatives(vrs, orders, values)
     })
 }
 
+/// `fmi2GetRealOutputDerivatives`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `vr` and `order` and `value` are NULL or
+/// hold `nvr` elements.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     c: fmi2Component,
@@ -533,14 +781,24 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
     order: *const fmi2Integer,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::GetRealOutputDerivatives, |instance| {
-        let vrs = input(vr, nvr, "vr[]")?;
-        let orders = input(order, nvr, "order[]")?;
-        let values = output(value, nvr, "value[]")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetRealOutputDerivatives, |instance| {
+        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
+        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
+        // SAFETY: `order` is NULL or holds `nvr` elements (the caller's contract).
+        let orders = unsafe { input(order, nvr, "order[]") }?;
+        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
+        let values = unsafe { output(value, nvr, "value[]") }?;
         instance.get_output_derivatives(vrs, orders, values)
     })
 }
 
+/// `fmi2DoStep`: computes the whole step before it returns.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2DoStep(
     c: fmi2Component,
@@ -548,36 +806,61 @@ pub unsafe extern "C" fn fmi2DoStep(
     communicationStepSize: fmi2Real,
     _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Call::DoStep, |instance| {
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::DoStep, |instance| {
         instance.do_step(currentCommunicationPoint, communicationStepSize)
     })
 }
 
+/// `fmi2CancelStep`: never allowed (no step is ever in progress).
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Call::CancelStep, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::CancelStep, never_reached)
 }
 
+/// `fmi2GetStatus`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Status`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Status,
 ) -> fmi2Status {
-    with_instance(c, Call::GetStatus, |instance| {
-        target(value, "value")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetStatus, |instance| {
+        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
+        unsafe { target(value, "value") }?;
         instance.get_status(s)
     })
 }
 
+/// `fmi2GetRealStatus`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Real`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetRealStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, Call::GetRealStatus, |instance| {
-        let value = target(value, "value")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetRealStatus, |instance| {
+        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
+        let value = unsafe { target(value, "value") }?;
         let (status, v) = instance.get_real_status(s)?;
         if status == OK {
             *value = v;
@@ -586,26 +869,42 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     })
 }
 
+/// `fmi2GetIntegerStatus`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Integer`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetIntegerStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, Call::GetIntegerStatus, |instance| {
-        target(value, "value")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetIntegerStatus, |instance| {
+        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
+        unsafe { target(value, "value") }?;
         instance.get_integer_status(s)
     })
 }
 
+/// `fmi2GetBooleanStatus`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Boolean`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Call::GetBooleanStatus, |instance| {
-        let value = target(value, "value")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetBooleanStatus, |instance| {
+        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
+        let value = unsafe { target(value, "value") }?;
         let (status, v) = instance.get_boolean_status(s)?;
         if status == OK {
             *value = fmi2Boolean::from(v);
@@ -614,14 +913,22 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     })
 }
 
+/// `fmi2GetStringStatus`.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2String`.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetStringStatus(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2String,
 ) -> fmi2Status {
-    with_instance(c, Call::GetStringStatus, |instance| {
-        target(value, "value")?;
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetStringStatus, |instance| {
+        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
+        unsafe { target(value, "value") }?;
         instance.get_string_status(s)
     })
 }
@@ -638,24 +945,50 @@ fn never_reached(_: &mut Instance) -> Outcome {
 // ---------------------------------------------------------------------------
 // Model Exchange: not supported (the symbols exist and report it).
 
+/// `fmi2EnterEventMode` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Call::EnterEventMode, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::EnterEventMode, never_reached)
 }
 
+/// `fmi2NewDiscreteStates` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2NewDiscreteStates(
     c: fmi2Component,
     _fmi2eventInfo: *mut fmi2EventInfo,
 ) -> fmi2Status {
-    with_instance(c, Call::NewDiscreteStates, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::NewDiscreteStates, never_reached)
 }
 
+/// `fmi2EnterContinuousTimeMode` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    with_instance(c, Call::EnterContinuousTimeMode, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::EnterContinuousTimeMode, never_reached)
 }
 
+/// `fmi2CompletedIntegratorStep` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
@@ -663,55 +996,99 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     _enterEventMode: *mut fmi2Boolean,
     _terminateSimulation: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, Call::CompletedIntegratorStep, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::CompletedIntegratorStep, never_reached)
 }
 
+/// `fmi2SetTime` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
-    with_instance(c, Call::SetTime, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetTime, never_reached)
 }
 
+/// `fmi2SetContinuousStates` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetContinuousStates(
     c: fmi2Component,
     _x: *const fmi2Real,
     _nx: usize,
 ) -> fmi2Status {
-    with_instance(c, Call::SetContinuousStates, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::SetContinuousStates, never_reached)
 }
 
+/// `fmi2GetDerivatives` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetDerivatives(
     c: fmi2Component,
     _derivatives: *mut fmi2Real,
     _nx: usize,
 ) -> fmi2Status {
-    with_instance(c, Call::GetDerivatives, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetDerivatives, never_reached)
 }
 
+/// `fmi2GetEventIndicators` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetEventIndicators(
     c: fmi2Component,
     _eventIndicators: *mut fmi2Real,
     _ni: usize,
 ) -> fmi2Status {
-    with_instance(c, Call::GetEventIndicators, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetEventIndicators, never_reached)
 }
 
+/// `fmi2GetContinuousStates` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetContinuousStates(
     c: fmi2Component,
     _x: *mut fmi2Real,
     _nx: usize,
 ) -> fmi2Status {
-    with_instance(c, Call::GetContinuousStates, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetContinuousStates, never_reached)
 }
 
+/// `fmi2GetNominalsOfContinuousStates` (Model Exchange): refused.
+///
+/// # Safety
+///
+/// `c` is NULL or a live instance; the other arguments are not used.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
     _x_nominal: *mut fmi2Real,
     _nx: usize,
 ) -> fmi2Status {
-    with_instance(c, Call::GetNominalsOfContinuousStates, never_reached)
+    // SAFETY: `c` is NULL or a live instance (the caller's contract).
+    let instance = unsafe { instance(c) };
+    dispatch(instance, Call::GetNominalsOfContinuousStates, never_reached)
 }
