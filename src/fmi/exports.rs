@@ -20,7 +20,6 @@
 #![allow(non_snake_case)]
 
 use crate::fmi::behaviour::{self, ModelKind};
-use crate::fmi::description;
 use crate::fmi::instance::{Failure, Instance, Outcome};
 use crate::fmi::logging::Logger;
 use crate::fmi::state::Call;
@@ -31,6 +30,7 @@ use ::fmi::fmi2::binding::{
 };
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::OnceLock;
 
 const OK: fmi2Status = fmi2Status_fmi2OK;
 
@@ -194,28 +194,23 @@ fn instantiate(
     if name.is_empty() {
         return refuse("instanceName is NULL or empty".to_owned());
     }
-    // The GUID names the model: the same library is packaged once per model.
-    let kind = given.as_deref().and_then(behaviour::by_guid);
+    // The same library is packaged once per model, named after it: loaded
+    // as one model's binary it is that model; otherwise the GUID says which.
+    let loaded = loaded_model();
+    let kind = match (loaded, given.as_deref()) {
+        (Some(model), Some(guid)) => (guid == model.guid()).then_some(model),
+        (Some(_), None) => None,
+        (None, guid) => guid.and_then(behaviour::by_guid),
+    };
     if fmu_type != fmi2Type_fmi2CoSimulation {
         return refuse(format!(
             "fmuType {fmu_type} is not supported: {} is a Co-Simulation FMU only \
              (fmi2CoSimulation = {fmi2Type_fmi2CoSimulation})",
-            kind.map_or(description::MODEL_NAME, |k| k.name)
+            kind.or(loaded).map_or("this FMU", |k| k.name)
         ));
     }
     let Some(kind) = kind else {
-        let known = behaviour::models()
-            .iter()
-            .map(|k| format!("{} {}", k.name, k.guid()))
-            .collect::<Vec<_>>()
-            .join(", ");
-        return refuse(format!(
-            "GUID {} does not match this binary's GUID {}: the model description \
-             belongs to another version of {} (this binary provides {known})",
-            given.map_or_else(|| "NULL".to_owned(), |g| format!("{g:?}")),
-            description::guid(),
-            description::MODEL_NAME
-        ));
+        return refuse(guid_mismatch(given.as_deref(), loaded));
     };
     match Instance::new(logger, kind, resources.as_deref()) {
         Ok(instance) => Some(Box::new(instance)),
@@ -224,6 +219,73 @@ fn instantiate(
             None
         }
     }
+}
+
+/// Why `given` names no model this library can instantiate: against the
+/// model whose binary was loaded, or (not loaded as a model's binary)
+/// against every model.
+fn guid_mismatch(given: Option<&str>, loaded: Option<&'static ModelKind>) -> String {
+    let quoted = given.map_or_else(|| "NULL".to_owned(), |g| format!("{g:?}"));
+    let Some(model) = loaded else {
+        let known = behaviour::models()
+            .iter()
+            .map(|k| format!("{} {}", k.name, k.guid()))
+            .collect::<Vec<_>>()
+            .join(", ");
+        return format!(
+            "GUID {quoted} does not match the GUID of any model of this library ({known})"
+        );
+    };
+    let name = model.name;
+    let mut message = format!(
+        "GUID {quoted} does not match {name}'s GUID {}: the model description belongs to \
+         another version of {name}",
+        model.guid()
+    );
+    if let Some(other) = given.and_then(behaviour::by_guid) {
+        message.push_str(&format!(
+            " (it is {}'s GUID: the importer loaded {name}'s binary with {}'s model description)",
+            other.name, other.name
+        ));
+    }
+    message
+}
+
+/// The model whose binary this library was loaded as: FMI names the binary
+/// after the model identifier (`binaries/<platform>/HsiDeck.so`). `None`
+/// when the file has no model's name (the library linked into a program).
+fn loaded_model() -> Option<&'static ModelKind> {
+    static LOADED: OnceLock<Option<&'static ModelKind>> = OnceLock::new();
+    *LOADED.get_or_init(|| {
+        let path = library_path()?;
+        behaviour::by_name(path.file_stem()?.to_str()?)
+    })
+}
+
+/// The file this code was loaded from.
+#[cfg(unix)]
+fn library_path() -> Option<std::path::PathBuf> {
+    use std::os::unix::ffi::OsStrExt;
+    let mut info = std::mem::MaybeUninit::<libc::Dl_info>::uninit();
+    let address = fmi2Instantiate as *const libc::c_void;
+    // SAFETY: dladdr only looks the address up and fills `info`.
+    if unsafe { libc::dladdr(address, info.as_mut_ptr()) } == 0 {
+        return None;
+    }
+    // SAFETY: dladdr succeeded, so it filled `info`.
+    let info = unsafe { info.assume_init() };
+    if info.dli_fname.is_null() {
+        return None;
+    }
+    // SAFETY: a NUL-terminated path owned by the loader, valid while this
+    // code is loaded.
+    let path = unsafe { CStr::from_ptr(info.dli_fname) };
+    Some(std::ffi::OsStr::from_bytes(path.to_bytes()).into())
+}
+
+#[cfg(not(unix))]
+fn library_path() -> Option<std::path::PathBuf> {
+    None
 }
 
 /// `fmi2FreeInstance`: frees the instance and the FMU states it still has.
