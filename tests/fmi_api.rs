@@ -127,7 +127,7 @@ fn instantiate_checks_its_arguments() {
 
     // NULL callbacks: NULL, no crash.
     let name = CString::new("x").unwrap();
-    let guid = CString::new(fmu::description::guid()).unwrap();
+    let guid = CString::new(fmu::models::walker::guid()).unwrap();
     let c = unsafe {
         fmu::fmi2Instantiate(
             name.as_ptr(),
@@ -168,7 +168,7 @@ fn null_logger_and_no_memory_callbacks_are_fine() {
     let mut callbacks = fmi_support::callbacks(&log);
     callbacks.logger = None;
     let name = CString::new("silent").unwrap();
-    let guid = CString::new(fmu::description::guid()).unwrap();
+    let guid = CString::new(fmu::models::walker::guid()).unwrap();
     unsafe {
         let c = fmu::fmi2Instantiate(
             name.as_ptr(),

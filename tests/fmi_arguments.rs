@@ -18,8 +18,9 @@ use ::fmi::fmi2::binding::{
 use fmi_support::calls::{Arguments, Function};
 use fmi_support::{vr, Fmu, ERROR, OK};
 use hsi_walker::fmi as fmu;
+use hsi_walker::fmi::framework::{Bound, Causality, ValueType, Variable};
+use hsi_walker::fmi::models::walker::VARIABLES;
 use hsi_walker::fmi::state::State;
-use hsi_walker::fmi::variables::{Bound, Causality, ValueType, Variable, VARIABLES};
 
 /// A run some steps in, and the same run without what the test does in
 /// between: `check` compares the next steps of both.
@@ -654,7 +655,7 @@ fn states_of_another_model_or_version_are_refused() {
     let n = guid_len(&bytes);
     assert_eq!(
         &bytes[GUID_AT..GUID_AT + n],
-        fmu::description::guid().as_bytes()
+        fmu::models::walker::guid().as_bytes()
     );
 
     // Another GUID of the same length.

@@ -9,9 +9,10 @@ mod fmi_support;
 use ::fmi::fmi2::schema::Fmi2ModelDescription;
 use fmi_support::{Fmu, Instantiate, ERROR, OK};
 use hsi_walker::fmi as fmu;
-use hsi_walker::fmi::behaviour;
-use hsi_walker::fmi::coupling::{deck, pedestrian};
-use hsi_walker::fmi::{description, package};
+use hsi_walker::fmi::framework::ModelKind;
+use hsi_walker::fmi::models::{self, walker};
+use hsi_walker::fmi::models::{deck, pedestrian};
+use hsi_walker::fmi::package;
 use hsi_walker::physics::Gait;
 use std::str::FromStr;
 
@@ -19,19 +20,16 @@ use std::str::FromStr;
 /// not change it.
 #[test]
 fn the_walker_keeps_its_guid_and_each_model_has_its_own() {
-    assert_eq!(
-        description::guid(),
-        "{12126131-6834-39e0-0d97-47494dc61e54}"
-    );
-    let models = behaviour::models();
-    assert_eq!(models[0].guid(), description::guid());
+    assert_eq!(walker::guid(), "{12126131-6834-39e0-0d97-47494dc61e54}");
+    let models = models::models();
+    assert_eq!(models[0].guid(), walker::guid());
     assert_eq!(models[0].name, "HsiWalker");
     for (i, a) in models.iter().enumerate() {
         let xml = (a.model_description)();
         let md = Fmi2ModelDescription::from_str(&xml).expect("valid model description");
         assert_eq!(md.model_name, a.name);
         assert_eq!(md.guid, a.guid());
-        assert_eq!(behaviour::by_guid(a.guid()).unwrap().name, a.name);
+        assert_eq!(models::by_guid(a.guid()).unwrap().name, a.name);
         for b in &models[i + 1..] {
             assert_ne!(a.guid(), b.guid());
         }
@@ -66,7 +64,7 @@ fn pedestrian_vr(name: &str) -> u32 {
 }
 
 impl Instance {
-    fn new(kind: &behaviour::ModelKind, vr: fn(&str) -> u32) -> Instance {
+    fn new(kind: &ModelKind, vr: fn(&str) -> u32) -> Instance {
         let fmu = Fmu::instantiate(Instantiate {
             name: Some(kind.name),
             guid: Some(kind.guid().to_owned()),
@@ -309,8 +307,8 @@ fn coupling_models_save_and_restore_their_state() {
     ]);
     let names: Vec<String> = deck::VARIABLES
         .iter()
-        .filter(|v| v.causality == hsi_walker::fmi::variables::Causality::Output)
-        .filter(|v| v.value_type == hsi_walker::fmi::variables::ValueType::Real)
+        .filter(|v| v.causality == hsi_walker::fmi::framework::Causality::Output)
+        .filter(|v| v.value_type == hsi_walker::fmi::framework::ValueType::Real)
         .map(|v| v.name.to_owned())
         .collect();
     assert_eq!(bridge.fmu.do_step(0.0, 0.3), OK);
@@ -353,7 +351,7 @@ fn an_unknown_guid_names_the_models_of_the_library() {
     .err()
     .expect("refused");
     let error = log.last_error();
-    for kind in behaviour::models() {
+    for kind in models::models() {
         assert!(
             error.contains(kind.name) && error.contains(kind.guid()),
             "{error}"

@@ -12,12 +12,13 @@ use ::fmi::fmi2::schema::{
 };
 use fmi_support::{Fmu, ERROR, OK};
 use hsi_walker::fmi as fmu;
-use hsi_walker::fmi::description;
-use hsi_walker::fmi::variables::{Causality, Start, ValueType, Variability, VARIABLES};
+use hsi_walker::fmi::framework::{Causality, Start, ValueType, Variability};
+use hsi_walker::fmi::models::walker;
+use hsi_walker::fmi::models::walker::VARIABLES;
 use std::str::FromStr;
 
 fn parsed() -> Fmi2ModelDescription {
-    Fmi2ModelDescription::from_str(&description::model_description()).expect("valid XML")
+    Fmi2ModelDescription::from_str(&walker::model_description()).expect("valid XML")
 }
 
 /// Attribute `name` of the `<Real .../>`, `<Integer .../>` or `<Boolean .../>`
@@ -39,10 +40,10 @@ fn attribute(xml: &str, variable: &str, name: &str) -> Option<String> {
 #[test]
 fn description_and_table_agree() {
     let md = parsed();
-    let xml = description::model_description();
+    let xml = walker::model_description();
     assert_eq!(md.fmi_version, "2.0");
-    assert_eq!(md.model_name, description::MODEL_NAME);
-    assert_eq!(md.guid, description::guid());
+    assert_eq!(md.model_name, walker::MODEL_NAME);
+    assert_eq!(md.guid, walker::guid());
     assert_eq!(md.variable_naming_convention.as_deref(), Some("structured"));
     let variables = &md.model_variables.variables;
     assert_eq!(variables.len(), VARIABLES.len());
@@ -140,7 +141,7 @@ fn description_and_table_agree() {
 
     // Capabilities.
     let cs = md.co_simulation.as_ref().unwrap();
-    assert_eq!(cs.model_identifier, description::MODEL_IDENTIFIER);
+    assert_eq!(cs.model_identifier, walker::MODEL_IDENTIFIER);
     assert_eq!(cs.can_handle_variable_communication_step_size, Some(true));
     assert_eq!(cs.can_get_and_set_fmu_state, Some(true));
     assert_eq!(cs.can_serialize_fmu_state, Some(true));
@@ -179,7 +180,7 @@ fn description_and_table_agree() {
         experiment.tolerance,
         Some(hsi_walker::physics::SolverOptions::DEFAULT_TOLERANCE)
     );
-    assert_eq!(experiment.stop_time, Some(description::default_stop_time()));
+    assert_eq!(experiment.stop_time, Some(walker::default_stop_time()));
 }
 
 /// Calls a getter of `value_type` for `vr` (a buffer big enough for any type).
@@ -314,7 +315,7 @@ fn shipped_documentation_is_the_generated_one() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/documentation/index.html");
     let committed = std::fs::read_to_string(path).expect("documentation/index.html exists");
     assert!(
-        committed == description::documentation(),
+        committed == walker::documentation(),
         "documentation/index.html is out of date: regenerate it with \
          `cargo run --bin package-fmu -- --docs documentation/index.html`"
     );

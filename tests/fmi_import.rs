@@ -11,7 +11,8 @@
 use ::fmi::fmi2::import::Fmi2Import;
 use ::fmi::fmi2::instance::{CoSimulation, Common};
 use ::fmi::traits::{FmiImport, FmiStatus};
-use hsi_walker::fmi::{description, package};
+use hsi_walker::fmi::models::walker;
+use hsi_walker::fmi::package;
 use std::path::PathBuf;
 
 fn built_library() -> PathBuf {
@@ -28,7 +29,7 @@ fn built_library() -> PathBuf {
 
 fn packaged(name: &str) -> PathBuf {
     let out = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    package::write_fmu(&built_library(), &out).unwrap();
+    package::write_fmu_for(&walker::WALKER, &built_library(), &out).unwrap();
     out
 }
 
@@ -44,7 +45,7 @@ fn the_importer_loads_and_simulates_the_fmu() {
     let path = packaged("HsiWalker.fmu");
     let import: Fmi2Import = ::fmi::import::from_path(&path).unwrap();
     let md = import.model_description();
-    assert_eq!(md.guid, description::guid());
+    assert_eq!(md.guid, walker::guid());
     assert_eq!(md.model_name, "HsiWalker");
     for entry in ["documentation/index.html", "resources/README.txt"] {
         assert!(import.archive_path().join(entry).is_file(), "{entry}");

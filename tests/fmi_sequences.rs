@@ -19,7 +19,8 @@ use ::fmi::fmi2::binding::{fmi2FMUstate, fmi2Status, fmi2StatusKind_fmi2LastSucc
 use fmi_support::calls::Machine;
 use fmi_support::{Fmu, ERROR, OK};
 use hsi_walker::fmi as fmu;
-use hsi_walker::fmi::variables::{Causality, ValueType, VARIABLES};
+use hsi_walker::fmi::framework::{Causality, ValueType};
+use hsi_walker::fmi::models::walker::VARIABLES;
 use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{Config, TestRunner};

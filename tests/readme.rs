@@ -1,7 +1,7 @@
 //! The README's variable table is the one the variable table generates, and
 //! the README names the quick-start commands that exist.
 
-use hsi_walker::fmi::description::readme_with_variables;
+use hsi_walker::fmi::models::walker::readme_with_variables;
 use std::path::Path;
 
 fn readme() -> String {

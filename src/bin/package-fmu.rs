@@ -11,7 +11,8 @@
 //! package-fmu --readme PATH               refresh the variable table in README.md
 //! ```
 
-use hsi_walker::fmi::{behaviour, description, package};
+use hsi_walker::fmi::models::{self, walker};
+use hsi_walker::fmi::{description, package};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -50,7 +51,7 @@ fn main() -> ExitCode {
     let mut library = target_dir()
         .join("release")
         .join(package::cdylib_file_name());
-    let mut kind = behaviour::by_name(description::MODEL_IDENTIFIER).expect("the walker");
+    let mut kind = &walker::WALKER;
     let mut out = None;
     let mut args = std::env::args_os().skip(1);
     while let Some(arg) = args.next() {
@@ -62,8 +63,8 @@ fn main() -> ExitCode {
             Some("--out") => out = Some(value),
             Some("--model") => {
                 let name = value.to_string_lossy();
-                let Some(found) = behaviour::by_name(&name) else {
-                    let names: Vec<&str> = behaviour::models().iter().map(|k| k.name).collect();
+                let Some(found) = models::by_name(&name) else {
+                    let names: Vec<&str> = models::models().iter().map(|k| k.name).collect();
                     eprintln!(
                         "package-fmu: no model {name}; this library has {}",
                         names.join(", ")
@@ -78,7 +79,8 @@ fn main() -> ExitCode {
                     eprintln!("package-fmu: cannot read {}", value.display());
                     return ExitCode::FAILURE;
                 };
-                let Some(updated) = description::readme_with_variables(&readme) else {
+                let Some(updated) = description::readme_with_variables(&readme, (kind.variables)())
+                else {
                     eprintln!(
                         "package-fmu: {} lacks the variable-table markers",
                         value.display()

@@ -1,22 +1,18 @@
-//! The model description (`modelDescription.xml`), its GUID, and the
-//! documentation shipped in the FMU, all generated from the variable table.
+//! The model description (`modelDescription.xml`), its GUID, the
+//! documentation page and the README variable table of any model, all
+//! generated from its variable table.
 //!
 //! The template `modelDescription.xml.in` at the top of the repository holds
-//! the fixed parts; [`model_description`] fills in the variables, units,
-//! model structure, log categories and default experiment. The GUID is a
-//! 128-bit FNV-1a hash of the description filled with an empty GUID, so any
-//! change of the interface gives a new GUID, and the packaging tool and the
-//! binary (which checks it in `fmi2Instantiate`) compute the same one.
+//! the fixed parts; [`fill`] fills in the variables, units, model structure,
+//! log categories and default experiment. The GUID is a 128-bit FNV-1a hash
+//! of the description filled with an empty GUID, so any change of the
+//! interface gives a new GUID, and the packaging tool and the binary (which
+//! checks it in `fmi2Instantiate`) compute the same one.
 
+use crate::fmi::framework::variable::{Causality, Start, ValueType, Variable};
 use crate::fmi::logging::Category;
-use crate::fmi::model::Config;
-use crate::fmi::variables::{self, Causality, SlotInfo, Start, ValueType, Variable, VARIABLES};
 use crate::physics::SolverOptions;
 use std::fmt::Write as _;
-
-/// `modelName` and `modelIdentifier`.
-pub const MODEL_NAME: &str = "HsiWalker";
-pub const MODEL_IDENTIFIER: &str = "HsiWalker";
 
 /// The template at the top of the repository.
 pub const TEMPLATE: &str = include_str!("../../modelDescription.xml.in");
@@ -91,8 +87,8 @@ pub fn base_unit(unit: &str) -> Option<(i32, i32, i32, i32)> {
 /// What the model description of one model is made of: the fixed
 /// attributes that differ between the models of this library, and the
 /// variable table.
-#[derive(Clone, Copy, Debug)]
-pub struct Spec<'a, S> {
+#[derive(Clone, Debug)]
+pub struct Spec<'a> {
     /// `modelName` and `modelIdentifier`.
     pub name: &'a str,
     /// The `description` attribute.
@@ -101,14 +97,15 @@ pub struct Spec<'a, S> {
     pub max_output_derivative_order: i32,
     /// The `DefaultExperiment` attributes.
     pub default_experiment: &'a str,
-    pub variables: &'a [Variable<S>],
+    pub variables: &'a [Variable],
+    /// Value references of the inputs each variable depends on directly.
+    pub dependencies: &'a [Vec<u32>],
+    /// Highest output-derivative order of each variable (0: none).
+    pub derivative_orders: Vec<i32>,
 }
 
-/// The walker's description attribute.
-pub const DESCRIPTION: &str = "A walker on a flexible footbridge: a point-mass walker whose centre of mass follows a prescribed gait deformed with the deck, loading a three-mode deck (vertical, lateral, torsional) at the stance foot";
-
 /// The units of a table, in order of first use.
-pub fn units_of<S>(variables: &[Variable<S>]) -> Vec<&'static str> {
+pub fn units_of(variables: &[Variable]) -> Vec<&'static str> {
     let mut units: Vec<&'static str> = Vec::new();
     for unit in variables.iter().filter_map(|v| v.unit) {
         if !units.contains(&unit) {
@@ -118,12 +115,7 @@ pub fn units_of<S>(variables: &[Variable<S>]) -> Vec<&'static str> {
     units
 }
 
-/// The units of the walker's table, in order of first use.
-pub fn units() -> Vec<&'static str> {
-    units_of(VARIABLES)
-}
-
-fn unit_definitions<S>(variables: &[Variable<S>]) -> String {
+fn unit_definitions(variables: &[Variable]) -> String {
     let mut out = String::new();
     for unit in units_of(variables) {
         let (kg, m, s, rad) =
@@ -157,16 +149,6 @@ fn log_categories() -> String {
         .join("\n")
 }
 
-/// Stop time of the default experiment: one crossing of the default gait
-/// over the default deck, `(L - x0) / mean speed` rounded up, plus 2 s. The
-/// mean speed is one step length per step period, `b_x / (pi / f)`.
-pub fn default_stop_time() -> f64 {
-    let config = Config::start();
-    let mean_speed = config.gait.step_length / config.gait.step_period();
-    let distance = config.deck.length - config.setup.start_position;
-    config.setup.start_time + (distance / mean_speed).ceil() + 2.0
-}
-
 /// `DefaultExperiment` attributes for a stop time.
 pub fn experiment_attributes(stop_time: f64) -> String {
     format!(
@@ -177,7 +159,7 @@ pub fn experiment_attributes(stop_time: f64) -> String {
     )
 }
 
-fn type_element<S>(var: &Variable<S>) -> String {
+fn type_element(var: &Variable) -> String {
     let mut attributes = String::new();
     if let Some(unit) = var.unit {
         let _ = write!(attributes, " unit=\"{}\"", escape(unit));
@@ -200,7 +182,7 @@ fn type_element<S>(var: &Variable<S>) -> String {
     format!("<{}{attributes}/>", var.value_type.xml_name())
 }
 
-fn model_variables<S>(variables: &[Variable<S>]) -> String {
+fn model_variables(variables: &[Variable]) -> String {
     let mut out = String::new();
     for var in variables {
         let initial = var
@@ -223,24 +205,14 @@ fn model_variables<S>(variables: &[Variable<S>]) -> String {
     out.trim_end().to_owned()
 }
 
-fn index_of<S: SlotInfo>(variables: &[Variable<S>], slot: S) -> u32 {
-    variables
-        .iter()
-        .find(|v| v.slot == slot)
-        .map(Variable::index)
-        .expect("every slot is in the table")
-}
-
-fn outputs<S: SlotInfo>(variables: &[Variable<S>]) -> String {
-    variables
+fn outputs(spec: &Spec<'_>) -> String {
+    spec.variables
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .map(|v| {
-            let dependencies = v
-                .slot
-                .direct_dependencies()
-                .into_iter()
-                .map(|s| index_of(variables, s).to_string())
+            let dependencies = spec.dependencies[v.vr as usize]
+                .iter()
+                .map(|vr| (vr + 1).to_string())
                 .collect::<Vec<_>>()
                 .join(" ");
             format!(
@@ -252,7 +224,7 @@ fn outputs<S: SlotInfo>(variables: &[Variable<S>]) -> String {
         .join("\n")
 }
 
-fn initial_unknowns<S>(variables: &[Variable<S>]) -> String {
+fn initial_unknowns(variables: &[Variable]) -> String {
     // Every output is calculated during initialization from the parameters
     // and inputs; no dependencies attribute: it may depend on all of them.
     variables
@@ -263,25 +235,8 @@ fn initial_unknowns<S>(variables: &[Variable<S>]) -> String {
         .join("\n")
 }
 
-/// The walker's specification.
-pub fn walker_spec(experiment: &str) -> Spec<'_, variables::Slot> {
-    Spec {
-        name: MODEL_NAME,
-        description: DESCRIPTION,
-        can_interpolate_inputs: false,
-        max_output_derivative_order: 2,
-        default_experiment: experiment,
-        variables: VARIABLES,
-    }
-}
-
-fn fill(guid: &str) -> String {
-    let experiment = experiment_attributes(default_stop_time());
-    fill_spec(&walker_spec(&experiment), guid)
-}
-
 /// The template filled for `spec` with `guid`.
-pub fn fill_spec<S: SlotInfo>(spec: &Spec<'_, S>, guid: &str) -> String {
+pub fn fill(spec: &Spec<'_>, guid: &str) -> String {
     let values = [
         spec.name.to_owned(),
         spec.name.to_owned(),
@@ -294,7 +249,7 @@ pub fn fill_spec<S: SlotInfo>(spec: &Spec<'_, S>, guid: &str) -> String {
         log_categories(),
         spec.default_experiment.to_owned(),
         model_variables(spec.variables),
-        outputs(spec.variables),
+        outputs(spec),
         initial_unknowns(spec.variables),
     ];
     let mut xml = TEMPLATE.to_owned();
@@ -327,34 +282,14 @@ pub fn guid_of_description(empty_guid_description: &str) -> String {
     )
 }
 
-/// The GUID of `spec`.
-pub fn guid_of<S: SlotInfo>(spec: &Spec<'_, S>) -> String {
-    guid_of_description(&fill_spec(spec, ""))
-}
-
-/// The complete `modelDescription.xml` of `spec`.
-pub fn model_description_of<S: SlotInfo>(spec: &Spec<'_, S>) -> String {
-    fill_spec(spec, &guid_of(spec))
-}
-
-/// The walker's GUID: the hash of its description with an empty GUID.
-pub fn guid() -> String {
-    guid_of_description(&fill(""))
-}
-
-/// The walker's complete `modelDescription.xml`.
-pub fn model_description() -> String {
-    fill(&guid())
-}
-
-pub fn html_cell_range<S>(var: &Variable<S>) -> String {
+pub fn html_cell_range(var: &Variable) -> String {
     match var.value_type {
         ValueType::Real if var.causality != Causality::Output => escape(&var.range.describe()),
         _ => String::new(),
     }
 }
 
-pub fn html_start<S>(var: &Variable<S>) -> String {
+pub fn html_start(var: &Variable) -> String {
     match var.start {
         Some(Start::Real(v)) => number(v),
         Some(Start::Boolean(b)) => b.to_string(),
@@ -362,11 +297,12 @@ pub fn html_start<S>(var: &Variable<S>) -> String {
     }
 }
 
-/// `documentation/index.html`.
-pub fn documentation() -> String {
+/// The documentation page: `body` between the heading and the variable
+/// table.
+pub fn documentation(spec: &Spec<'_>, title: &str, body: &str) -> String {
     let mut rows = String::new();
-    for var in VARIABLES {
-        let derivatives = match var.slot.max_derivative_order() {
+    for var in spec.variables {
+        let derivatives = match spec.derivative_orders[var.vr as usize] {
             0 => String::new(),
             n => format!(" Output derivatives up to order {n}."),
         };
@@ -385,23 +321,12 @@ pub fn documentation() -> String {
             derivatives
         );
     }
-    let categories = Category::ALL
-        .iter()
-        .map(|c| {
-            format!(
-                "<li><code>{}</code>: {}</li>",
-                c.name(),
-                escape(c.description())
-            )
-        })
-        .collect::<Vec<_>>()
-        .join("\n");
     format!(
         r#"<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
-<title>{name}: a walker on a flexible footbridge</title>
+<title>{title}</title>
 <style>
 body {{ font-family: sans-serif; max-width: 70em; margin: 2em auto; line-height: 1.4; }}
 table {{ border-collapse: collapse; font-size: 90%; }}
@@ -412,103 +337,40 @@ code {{ white-space: nowrap; }}
 </head>
 <body>
 <h1>{name}</h1>
-<p>An FMI 2.0 co-simulation FMU (version {version}) of human-structure interaction: one
-walker crossing a flexible footbridge.</p>
-
-<h2>The model</h2>
-<p>The walker is a point mass at its centre of mass (COM). On a rigid surface the COM would
-follow a prescribed gait: forward position <i>x<sub>r</sub></i> with a speed that dips once per
-step (eqs. 1-3), lateral sway about <code>gait.lateral_offset</code> (eq. 4) and vertical sway
-about <code>gait.com_height</code> (eq. 5). The step frequency is
-<i>f</i> = (<i>v</i><sub>0</sub>&pi; &minus; 2<i>h<sub>v</sub></i>)/<i>b<sub>x</sub></i> (eq. 2) and a
-step lasts &pi;/<i>f</i>. On the flexible deck the COM trajectory moves with the deck under
-the COM (eq. 6), and the walker's gravity and inertia force
-<i>f</i> = &minus;<i>m</i> <i>x<sub>m</sub></i>'' + <i>m</i> <i>g</i> (eq. 9) loads the deck at the
-stance foot <i>r<sub>i</sub></i>, which stands half a step ahead of the step's start, on alternating
-sides. The deck is a simply supported beam of span <i>L</i> and width <i>W</i> with three modes
-(eq. 15): vertical bending <i>&phi;</i> = (0, 0, <i>s</i>), lateral bending (0, <i>s</i>, 0) and torsion
-(0, 0, <i>y s</i>), with <i>s</i>(<i>x</i>) = sin(&pi;<i>x</i>/<i>L</i>) on the deck and zero off it. The
-coupled equations (eqs. 10-14) are integrated by an embedded Runge-Kutta pair that lands on
-every foot change and on the instants the COM passes the deck ends.</p>
-<p>Units are SI. <i>x</i> runs along the deck from the left support, <i>y</i> is lateral, <i>z</i> up.
-The contact force is the force of the walker <em>on the deck</em>: standing still it is
-(0, 0, &minus;<i>m g</i>). It is zero while the stance foot is off the deck. The start values are the
-paper's moderate gait on the paper's beam.</p>
-
-<h2>Using the FMU</h2>
-<ul>
-<li><b>Inputs</b> (<code>walker.mass</code>, <code>gait.*</code>) can be set at any time. A new mass
-acts from the instant it is set (the accelerations and the contact force change at once). A new
-gait acts from the next foot change: the step under way finishes with its gait, the forward
-position stays continuous and the left/right alternation goes on. While stepping, a value that
-is not part of a valid gait is refused with <code>fmi2Error</code> and a message naming the
-variable, the value and the valid range; the old value stays in force and the simulation can go
-on. Set interdependent gait inputs (e.g. <code>gait.peak_speed</code> and
-<code>gait.speed_dip</code>) in one <code>fmi2SetReal</code> call.</li>
-<li><b>Parameters</b> can be set only before <code>fmi2ExitInitializationMode</code>. Before that,
-values may be set in any order: each value is checked on its own when it is set, and the whole
-configuration is checked by <code>fmi2ExitInitializationMode</code> (a set that leaves an invalid
-combination returns <code>fmi2Warning</code> saying why).</li>
-<li><b>Start time.</b> The deck is at rest at <i>t</i> = 0. <code>fmi2SetupExperiment</code> with
-<code>startTime</code> &gt; 0 advances the model from 0 to the start time at
-<code>fmi2ExitInitializationMode</code> (so the walker may already be on its way);
-a negative start time is refused. <code>walker.start_time</code> is the time of the first step.</li>
-<li><b>Tolerance.</b> A tolerance given to <code>fmi2SetupExperiment</code> is the integrator's
-relative tolerance (finite, &gt; 0 and &lt; 1); the default is {tolerance}.</li>
-<li><b>Communication steps</b> may have any positive size. The communication point must equal
-the FMU's time up to a relative 10<sup>-12</sup>, and the FMU's time after a step is exactly
-the communication point plus the step size, so a master computing <i>t</i> = <i>k h</i> never
-drifts from the FMU. A step that would end past a <code>stopTime</code> given to
-<code>fmi2SetupExperiment</code> is refused with <code>fmi2Error</code>, as the standard
-requires, and so is a step ending (or a start time) later than 10<sup>9</sup> s, the latest
-time the FMU simulates (the work of a step grows with its length). Results do not depend on
-the communication grid beyond the integrator's tolerance.</li>
-<li><b>Output derivatives</b> (<code>fmi2GetRealOutputDerivatives</code>, orders 1 and 2) are exact
-where the physics gives them: <code>eta</code>, <code>eta_dot</code>, <code>com.position</code>,
-<code>com.velocity</code> and <code>contact.point</code> (zero: piecewise constant). Others are
-refused with a message.</li>
-<li><b>FMU state</b> can be saved, restored and serialized; a restored state continues
-bit-identically. Several instances may run in one process, on different threads.</li>
-<li><b>Errors.</b> A refused call (bad value, unknown value reference, wrong type, NULL pointer,
-wrong communication point) returns <code>fmi2Error</code>, is logged, and changes nothing. A call
-the FMI state machine does not allow, or an integration that fails, returns
-<code>fmi2Error</code> and puts the instance in the error state, from which
-<code>fmi2Reset</code> or <code>fmi2SetFMUstate</code> bring it back.</li>
-<li>The FMU is co-simulation only: the model-exchange functions exist, but no state allows
-them, nor <code>fmi2CancelStep</code> (steps are computed synchronously, so none is ever in
-progress); like any call the state machine does not allow, they return <code>fmi2Error</code>
-and put the instance in the error state. There are no String variables.</li>
-</ul>
-
-<h2>Log categories</h2>
-<ul>
-{categories}
-</ul>
-<p>With <code>loggingOn</code> false at instantiation, only errors are reported.</p>
-
-<h2>Variables</h2>
+{body}<h2>Variables</h2>
 <table>
 <tr><th>Name</th><th>vr</th><th>Type</th><th>Causality</th><th>Variability</th><th>Unit</th><th>Start</th><th>Valid values</th><th>Description</th></tr>
 {rows}</table>
 </body>
 </html>
 "#,
-        name = MODEL_NAME,
-        version = env!("CARGO_PKG_VERSION"),
-        tolerance = number(SolverOptions::DEFAULT_TOLERANCE),
-        categories = categories,
-        rows = rows,
+        name = spec.name,
     )
+}
+
+/// The log categories as an HTML list.
+pub fn html_log_categories() -> String {
+    Category::ALL
+        .iter()
+        .map(|c| {
+            format!(
+                "<li><code>{}</code>: {}</li>",
+                c.name(),
+                escape(c.description())
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The variable table as Markdown, for the README (between the markers
 /// [`README_TABLE_BEGIN`] and [`README_TABLE_END`]).
-pub fn markdown_variables() -> String {
+pub fn markdown_variables(variables: &[Variable]) -> String {
     let mut table = String::from(
         "| name | vr | type | causality | variability | unit | start | valid values | description |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
-    for var in VARIABLES {
+    for var in variables {
         let valid = match var.value_type {
             ValueType::Real if var.causality != Causality::Output => var.range.describe(),
             _ => String::new(),
@@ -535,27 +397,17 @@ pub const README_TABLE_BEGIN: &str =
     "<!-- variables: generated by `cargo run --bin package-fmu -- --readme README.md` -->";
 pub const README_TABLE_END: &str = "<!-- end of variables -->";
 
-/// `readme` with the block between the markers replaced by the current
-/// variable table; `None` if the markers are missing.
-pub fn readme_with_variables(readme: &str) -> Option<String> {
+/// `readme` with the block between the markers replaced by the table of
+/// `variables`; `None` if the markers are missing.
+pub fn readme_with_variables(readme: &str, variables: &[Variable]) -> Option<String> {
     let begin = readme.find(README_TABLE_BEGIN)? + README_TABLE_BEGIN.len();
     let end = readme[begin..].find(README_TABLE_END)? + begin;
     Some(format!(
         "{}\n{}{}",
         &readme[..begin],
-        markdown_variables(),
+        markdown_variables(variables),
         &readme[end..]
     ))
-}
-
-/// `resources/README.txt`.
-pub fn resources_readme() -> String {
-    format!(
-        "{MODEL_NAME} {version}\n\n\
-         The model needs no resource files at run time. See documentation/index.html\n\
-         for the model, its variables and how to use the FMU.\n",
-        version = env!("CARGO_PKG_VERSION")
-    )
 }
 
 #[cfg(test)]
@@ -563,13 +415,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn template_placeholders_are_all_filled() {
+    fn template_placeholders_are_all_there() {
         for placeholder in PLACEHOLDERS {
             assert!(TEMPLATE.contains(placeholder), "{placeholder}");
         }
-        let xml = model_description();
-        assert!(!xml.contains('@'), "unfilled placeholder");
-        assert!(xml.contains(&guid()));
     }
 
     #[test]
@@ -582,31 +431,8 @@ mod tests {
     }
 
     #[test]
-    fn guid_is_stable_and_shaped() {
-        let g = guid();
-        assert_eq!(g, guid());
-        assert_eq!(g.len(), 38);
-        assert!(g.starts_with('{') && g.ends_with('}'));
-    }
-
-    #[test]
     fn fnv_reference_values() {
         assert_eq!(fnv1a_128(b""), 0x6c62272e07bb014262b821756295c58d);
         assert_eq!(fnv1a_128(b"a"), 0xd228cb696f1a8caf78912b704e4a8964);
-    }
-
-    #[test]
-    fn every_unit_has_a_base_unit() {
-        for unit in units() {
-            assert!(base_unit(unit).is_some(), "{unit}");
-        }
-    }
-
-    #[test]
-    fn default_stop_time_covers_one_crossing() {
-        // Moderate gait: f = (1.5 pi - 0.8) / 0.7, mean speed b_x f / pi.
-        let f = (1.5 * std::f64::consts::PI - 0.8) / 0.7;
-        let mean = 0.7 * f / std::f64::consts::PI;
-        assert_eq!(default_stop_time(), (50.0 / mean).ceil() + 2.0);
     }
 }

@@ -17,10 +17,10 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use crate::fmi::behaviour::{self, ModelKind};
-use crate::fmi::description;
+use crate::fmi::framework::ModelKind;
 use crate::fmi::instance::{Failure, Instance, Outcome, SavedState};
 use crate::fmi::logging::Logger;
+use crate::fmi::models;
 use crate::fmi::state::Call;
 use ::fmi::fmi2::binding::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate,
@@ -163,26 +163,24 @@ unsafe fn instantiate(
     }
     // The GUID names the model: the same library is packaged once per model.
     let given = text(guid);
-    let kind = given.as_deref().and_then(behaviour::by_guid);
+    let kind = given.as_deref().and_then(models::by_guid);
     if fmu_type != fmi2Type_fmi2CoSimulation {
         return refuse(format!(
             "fmuType {fmu_type} is not supported: {} is a Co-Simulation FMU only \
              (fmi2CoSimulation = {fmi2Type_fmi2CoSimulation})",
-            kind.map_or(description::MODEL_NAME, |k| k.name)
+            kind.map_or("this FMU", |k| k.name)
         ));
     }
     let Some(kind) = kind else {
-        let known = behaviour::models()
+        let known = models::models()
             .iter()
             .map(|k| format!("{} {}", k.name, k.guid()))
             .collect::<Vec<_>>()
             .join(", ");
         return refuse(format!(
-            "GUID {} does not match this binary's GUID {}: the model description \
-             belongs to another version of {} (this binary provides {known})",
+            "GUID {} does not match the GUID of any model of this binary: the model \
+             description belongs to another version (this binary provides {known})",
             given.map_or_else(|| "NULL".to_owned(), |g| format!("{g:?}")),
-            description::guid(),
-            description::MODEL_NAME
         ));
     };
     let resources = text(resource_location);
@@ -324,10 +322,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 
 /// There are no String variables: names what a value reference is instead.
 fn no_string_variable(kind: &ModelKind, vr: fmi2ValueReference) -> Failure {
-    let what = match (kind.variable)(vr) {
-        Some((name, value_type)) => {
-            format!("value reference {vr} is {name}, a {value_type} variable")
-        }
+    let what = match kind.variable(vr) {
+        Some(var) => format!(
+            "value reference {vr} is {}, {} variable",
+            var.name,
+            var.value_type.with_article()
+        ),
         None => format!("unknown value reference {vr}"),
     };
     Failure::Refused(format!("{what}; this FMU has no String variables"))

@@ -23,11 +23,10 @@
 //! A panic inside a call is caught, reported as `fmi2Fatal`, and leaves the
 //! instance in state `Fatal`, where only `fmi2FreeInstance` is possible.
 
-use crate::fmi::behaviour::{ModelBox, ModelKind};
 use crate::fmi::codec::{Reader, Writer};
 use crate::fmi::description;
+use crate::fmi::framework::{check_tolerance, ModelBox, ModelKind, Phase, SetReport};
 use crate::fmi::logging::{Category, Logger};
-use crate::fmi::model::{self, Phase, SetOutcome};
 use crate::fmi::state::{Call, State};
 use ::fmi::fmi2::binding::{
     fmi2Status, fmi2StatusKind, fmi2StatusKind_fmi2DoStepStatus,
@@ -164,7 +163,7 @@ pub fn deserialize(bytes: &[u8], kind: &ModelKind) -> Result<Core, String> {
     let stop_defined = input.bool("stop time defined")?;
     let stop_time = input.f64("stop time")?;
     if tolerance_defined {
-        model::check_tolerance(tolerance).map_err(|e| format!("serialized state: {e}"))?;
+        check_tolerance(tolerance).map_err(|e| format!("serialized state: {e}"))?;
     }
     if stop_defined && !stop_time.is_finite() {
         return Err("serialized state has a non-finite stop time".to_owned());
@@ -329,8 +328,6 @@ pub type Outcome = Result<fmi2Status, Failure>;
 pub struct Instance {
     logger: Logger,
     kind: &'static ModelKind,
-    guid: String,
-    resources: Option<PathBuf>,
     core: Core,
 }
 
@@ -342,7 +339,6 @@ impl Instance {
         kind: &'static ModelKind,
         resource_location: Option<&str>,
     ) -> Result<Self, (Logger, String)> {
-        let guid = kind.guid().to_owned();
         let core = match Core::new(kind) {
             Ok(core) => core,
             Err(e) => return Err((logger, format!("the start values are not valid: {e}"))),
@@ -359,42 +355,16 @@ impl Instance {
             (None, None) => {}
         }
         logger.event("fmi2Instantiate: instance created in state Instantiated");
-        Ok(Self {
-            logger,
-            kind,
-            guid,
-            resources,
-            core,
-        })
-    }
-
-    pub fn logger(&self) -> &Logger {
-        &self.logger
-    }
-
-    pub fn logger_mut(&mut self) -> &mut Logger {
-        &mut self.logger
+        Ok(Self { logger, kind, core })
     }
 
     pub fn state(&self) -> State {
         self.core.state
     }
 
-    pub fn core(&self) -> &Core {
-        &self.core
-    }
-
-    pub fn guid(&self) -> &str {
-        &self.guid
-    }
-
     /// The model this instance runs.
     pub fn kind(&self) -> &'static ModelKind {
         self.kind
-    }
-
-    pub fn resources(&self) -> Option<&PathBuf> {
-        self.resources.as_ref()
     }
 
     /// Runs `body` for `call` if the state machine allows it; a refusal or
@@ -487,7 +457,7 @@ impl Instance {
         })?;
         if self.core.model.time() < self.core.time {
             let start = self.core.time;
-            self.core.model.advance_to(start).map_err(|e| {
+            self.core.model.advance_to(start).map(drop).map_err(|e| {
                 Failure::Failed(format!(
                     "advancing from t = 0 s to startTime = {start} s failed: {e}"
                 ))
@@ -615,14 +585,14 @@ impl Instance {
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Outcome {
         let phase = self.phase();
-        let outcome = self.core.model.set_reals(vrs, values, phase)?;
-        Ok(self.report_set(Call::SetReal, outcome))
+        let report = self.core.model.set_reals(vrs, values, phase)?;
+        Ok(self.report_set(Call::SetReal, report))
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Outcome {
         let phase = self.phase();
-        let outcome = self.core.model.set_booleans(vrs, values, phase)?;
-        Ok(self.report_set(Call::SetBoolean, outcome))
+        let report = self.core.model.set_booleans(vrs, values, phase)?;
+        Ok(self.report_set(Call::SetBoolean, report))
     }
 
     pub fn set_integer(&mut self, vrs: &[u32]) -> Outcome {
@@ -633,11 +603,11 @@ impl Instance {
 
     /// Logs what a set did; `fmi2Warning` if the values stored so far do
     /// not form a valid configuration yet.
-    fn report_set(&self, call: Call, outcome: SetOutcome) -> fmi2Status {
-        for message in self.core.model.describe_set(&outcome, self.core.time) {
-            self.logger.event(&message);
+    fn report_set(&self, call: Call, report: SetReport) -> fmi2Status {
+        for message in &report.messages {
+            self.logger.event(message);
         }
-        match outcome.incomplete {
+        match report.incomplete {
             None => fmi2Status_fmi2OK,
             Some(reason) => {
                 self.logger.status(
@@ -689,33 +659,16 @@ impl Instance {
                 .into());
             }
         }
-        let before = self.events_snapshot();
-        self.core.model.advance_to(target).map_err(|e| {
+        let events = self.core.model.advance_to(target).map_err(|e| {
             Failure::Failed(format!(
                 "integration from t = {time} s to {target} s failed: {e}"
             ))
         })?;
         self.core.time = target;
-        self.log_step_events(before);
+        for message in &events {
+            self.logger.event(message);
+        }
         Ok(fmi2Status_fmi2OK)
-    }
-
-    fn events_snapshot(&mut self) -> Vec<u64> {
-        self.core.model.event_state()
-    }
-
-    fn log_step_events(&mut self, before: Vec<u64>) {
-        if !self
-            .logger
-            .is_enabled(crate::fmi::logging::Category::Events)
-        {
-            return;
-        }
-        let after = self.events_snapshot();
-        let time = self.core.time;
-        for message in self.core.model.describe_events(&before, &after, time) {
-            self.logger.event(&message);
-        }
     }
 
     pub fn set_input_derivatives(
@@ -748,7 +701,7 @@ impl Instance {
     }
 
     pub fn serialize(&self, core: &Core) -> Vec<u8> {
-        serialize(core, &self.guid)
+        serialize(core, self.kind.guid())
     }
 
     pub fn deserialize(&self, bytes: &[u8]) -> Result<Core, String> {

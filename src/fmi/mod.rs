@@ -1,24 +1,22 @@
-//! The FMI 2.0 co-simulation interface of the walker model.
+//! The FMI 2.0 co-simulation interface of the library's models.
 //!
-//! The split follows the Modelica Reference FMUs: the model part
-//! ([`variables`], [`model`]) knows the variables and the physics; the shared
-//! glue ([`state`], [`instance`], [`logging`], [`codec`], [`exports`]) knows
-//! the FMI state machine, logging, FMU states and the C functions; the
-//! packaging part ([`description`], [`package`]) writes the model
-//! description, the documentation and the `.fmu` archive from the same
-//! variable table.
+//! The layers, from the top: the C functions ([`exports`]) and one FMU
+//! instance ([`instance`]: state machine, time, FMU states, logger); the
+//! registry of models ([`models`]), one module per model on the
+//! [`framework`] (the model trait, the variable table whose rows carry
+//! their accessors, value storage and checks); and the glue every model
+//! shares: the standard's call table ([`state`]), [`logging`], the byte
+//! [`codec`], the model description and documentation ([`description`])
+//! and the `.fmu` archive ([`package`]).
 
-pub mod behaviour;
 pub mod codec;
-pub mod coupling;
 pub mod description;
 pub mod exports;
+pub mod framework;
 pub mod instance;
 pub mod logging;
-pub mod model;
+pub mod models;
 pub mod package;
 pub mod state;
-pub mod variables;
-pub mod walker;
 
 pub use exports::*;

@@ -5,9 +5,7 @@
 //! (1980-01-01), fixed permissions and compression, so packaging the same
 //! library twice gives identical bytes.
 
-use crate::fmi::behaviour::ModelKind;
-use crate::fmi::description;
-use crate::fmi::walker::WALKER;
+use crate::fmi::framework::ModelKind;
 use std::io::{Cursor, Write};
 use std::path::Path;
 use zip::write::SimpleFileOptions;
@@ -25,14 +23,9 @@ pub fn platform_folder() -> &'static str {
     }
 }
 
-/// Path of the shared library inside the archive, e.g.
-/// `binaries/linux64/HsiWalker.so`.
-pub fn binary_entry() -> String {
-    binary_entry_for(description::MODEL_IDENTIFIER)
-}
-
-/// Path of the shared library inside the archive of the model `identifier`:
-/// the same library under each model's name.
+/// Path of the shared library inside the archive of the model
+/// `identifier`, e.g. `binaries/linux64/HsiWalker.so`: the same library
+/// under each model's name.
 pub fn binary_entry_for(identifier: &str) -> String {
     format!(
         "binaries/{}/{identifier}{}",
@@ -48,11 +41,6 @@ pub fn cdylib_file_name() -> String {
         std::env::consts::DLL_PREFIX,
         std::env::consts::DLL_SUFFIX
     )
-}
-
-/// The walker archive's entries, sorted by name.
-pub fn entries(library: &[u8]) -> Vec<(String, Vec<u8>)> {
-    entries_for(&WALKER, library)
 }
 
 /// The entries of the archive of `kind`, sorted by name.
@@ -76,11 +64,6 @@ pub fn entries_for(kind: &ModelKind, library: &[u8]) -> Vec<(String, Vec<u8>)> {
     entries
 }
 
-/// The walker's `.fmu` archive as bytes.
-pub fn archive(library: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
-    archive_for(&WALKER, library)
-}
-
 /// The `.fmu` archive of `kind` as bytes.
 pub fn archive_for(kind: &ModelKind, library: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
     let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
@@ -102,13 +85,8 @@ pub fn archive_for(kind: &ModelKind, library: &[u8]) -> zip::result::ZipResult<V
     Ok(zip.finish()?.into_inner())
 }
 
-/// Packages the shared library at `library` into the `.fmu` at `out`
-/// (written to a temporary file beside it, then renamed).
-pub fn write_fmu(library: &Path, out: &Path) -> std::io::Result<()> {
-    write_fmu_for(&WALKER, library, out)
-}
-
-/// Packages the shared library at `library` as the `.fmu` of `kind` at `out`.
+/// Packages the shared library at `library` as the `.fmu` of `kind` at
+/// `out` (written to a temporary file beside it, then renamed).
 pub fn write_fmu_for(kind: &ModelKind, library: &Path, out: &Path) -> std::io::Result<()> {
     let bytes = std::fs::read(library).map_err(|e| {
         std::io::Error::new(
@@ -129,16 +107,21 @@ pub fn write_fmu_for(kind: &ModelKind, library: &Path, out: &Path) -> std::io::R
 mod tests {
     use super::*;
 
+    use crate::fmi::models::walker::WALKER;
+
     #[test]
     fn archive_is_deterministic_and_sorted() {
-        let a = archive(b"not really a library").unwrap();
-        let b = archive(b"not really a library").unwrap();
+        let a = archive_for(&WALKER, b"not really a library").unwrap();
+        let b = archive_for(&WALKER, b"not really a library").unwrap();
         assert_eq!(a, b);
-        let names: Vec<String> = entries(b"x").into_iter().map(|e| e.0).collect();
+        let names: Vec<String> = entries_for(&WALKER, b"x")
+            .into_iter()
+            .map(|e| e.0)
+            .collect();
         let mut sorted = names.clone();
         sorted.sort();
         assert_eq!(names, sorted);
         assert!(names.contains(&"modelDescription.xml".to_owned()));
-        assert!(names.contains(&binary_entry()));
+        assert!(names.contains(&binary_entry_for(WALKER.name)));
     }
 }

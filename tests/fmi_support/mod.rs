@@ -21,7 +21,8 @@ use ::fmi::fmi2::binding::{
     fmi2String, fmi2Type, fmi2Type_fmi2CoSimulation,
 };
 use hsi_walker::fmi as fmu;
-use hsi_walker::fmi::variables::{self, Causality, ValueType};
+use hsi_walker::fmi::framework::{Causality, ValueType};
+use hsi_walker::fmi::models::walker as variables;
 use std::ffi::{c_char, CStr, CString};
 use std::sync::Mutex;
 
@@ -195,7 +196,7 @@ impl Default for Instantiate<'_> {
         Self {
             name: Some("walker"),
             fmu_type: fmi2Type_fmi2CoSimulation,
-            guid: Some(fmu::description::guid()),
+            guid: Some(fmu::models::walker::guid()),
             resources: Some("file:///tmp/hsi-walker/resources/"),
             logging_on: true,
         }

@@ -1,0 +1,72 @@
+//! What one FMU model provides to the framework: its table, its physics
+//! built from a configuration, stepping, outputs, and the messages for
+//! what changed. The framework's [`Fmu`](super::fmu::Fmu) does the rest
+//! (storage, checks, FMU states, get/set) the same way for every model.
+
+use super::inputs::Inputs;
+use super::table::Table;
+use crate::physics::{ParamError, SolverOptions, StateError};
+use std::fmt::Debug;
+
+/// The parts of a model's description and documentation that are its own.
+#[derive(Clone, Debug)]
+pub struct About {
+    /// The `description` attribute.
+    pub description: &'static str,
+    /// The `DefaultExperiment` attributes.
+    pub default_experiment: String,
+    /// The documentation page's title.
+    pub title: String,
+    /// The documentation page between its heading and the variable table.
+    pub documentation: String,
+    /// `resources/README.txt`.
+    pub resources_readme: String,
+}
+
+/// The value storage of the model with physics `P`.
+pub type InputsOf<P> = Inputs<<P as Physics>::Config, <P as Physics>::Outputs>;
+
+/// The physics behind one FMU model.
+pub trait Physics: Clone + Debug + Send + Sized + 'static {
+    /// `modelName` and `modelIdentifier`.
+    const NAME: &'static str;
+    /// Whether `fmi2SetRealInputDerivatives` is used (`canInterpolateInputs`).
+    const INTERPOLATES_INPUTS: bool;
+    /// Orders [`Physics::output_rates`] provides (0: none).
+    const OUTPUT_RATE_ORDER: i32 = 0;
+    /// Every parameter and input value.
+    type Config: Clone + Debug + PartialEq + Send + Sync + 'static;
+    /// Everything the outputs are read from at one instant.
+    type Outputs: Clone + Debug + Send + 'static;
+
+    fn table() -> &'static Table<Self::Config, Self::Outputs>;
+    fn about() -> About;
+    /// The physics at `t = 0`, after it has checked every value.
+    fn build(config: &Self::Config, options: SolverOptions) -> Result<Self, ParamError>;
+    /// Inputs changed while stepping from `old` to `new`: checks and hands
+    /// them over; messages for the log.
+    fn apply(&mut self, old: &Self::Config, new: &Self::Config) -> Result<Vec<String>, String>;
+    /// Before a step, when inputs were set since the last one: they act
+    /// from the current time.
+    fn prepare_step(&mut self, _inputs: &InputsOf<Self>) -> Result<(), String> {
+        Ok(())
+    }
+    fn advance_to(&mut self, t: f64) -> Result<(), String>;
+    fn time(&self) -> f64;
+    fn outputs(&self, inputs: &InputsOf<Self>) -> Self::Outputs;
+    /// The `order`-th time derivatives of the outputs, for outputs without
+    /// exact derivative rows (up to [`Physics::OUTPUT_RATE_ORDER`]).
+    fn output_rates(&self, _inputs: &InputsOf<Self>, _order: i32) -> Option<Self::Outputs> {
+        None
+    }
+    /// Messages for the discrete changes of one step.
+    fn events(_before: &Self::Outputs, _after: &Self::Outputs, _time: f64) -> Vec<String> {
+        Vec::new()
+    }
+    fn write_state(&self, out: &mut Vec<u8>);
+    fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError>;
+    /// Checks a restored physics against the configuration saved with it.
+    fn check_restored(&self, _config: &Self::Config) -> Result<(), String> {
+        Ok(())
+    }
+}
