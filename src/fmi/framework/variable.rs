@@ -213,11 +213,6 @@ impl Variable {
     pub fn index(&self) -> u32 {
         self.vr + 1
     }
-
-    /// Whether the variable is an input or a parameter (settable).
-    pub fn is_settable(&self) -> bool {
-        self.causality != Causality::Output
-    }
 }
 
 #[cfg(test)]

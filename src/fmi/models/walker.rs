@@ -258,11 +258,6 @@ pub fn by_name(name: &str) -> Option<&'static Variable> {
     TABLE.by_name(name)
 }
 
-/// The variable with value reference `vr`.
-pub fn by_vr(vr: u32) -> Option<&'static Variable> {
-    TABLE.variables().get(vr as usize)
-}
-
 /// Outputs, in value-reference order.
 pub fn outputs() -> impl Iterator<Item = &'static Variable> {
     TABLE
