@@ -134,19 +134,6 @@ impl<C, O> Row<C, O> {
         Self::real(Causality::Input, Variability::Continuous, what, get, set)
     }
 
-    /// A fixed Real parameter.
-    pub fn parameter(
-        name: impl Into<String>,
-        unit: &'static str,
-        range: Range,
-        description: impl Into<String>,
-        get: impl Fn(&C) -> f64 + Send + Sync + 'static,
-        set: impl Fn(&mut C, f64) + Send + Sync + 'static,
-    ) -> Self {
-        let what = (name, unit, range, description);
-        Self::real(Causality::Parameter, Variability::Fixed, what, get, set)
-    }
-
     /// A fixed Boolean parameter.
     pub fn flag(
         name: impl Into<String>,
@@ -269,7 +256,8 @@ impl<C: Clone + 'static, O> Row<C, O> {
         place: impl Fn(&mut C) -> &mut f64 + Clone + Send + Sync + 'static,
     ) -> Self {
         let (get, set) = get_set(place);
-        Self::parameter(name, unit, range, description, get, set)
+        let what = (name, unit, range, description);
+        Self::real(Causality::Parameter, Variability::Fixed, what, get, set)
     }
 }
 
