@@ -10,7 +10,7 @@ use ::fmi::fmi2::binding::{
     fmi2Type_fmi2CoSimulation,
 };
 use fmi_support::{callbacks, Log};
-use hsi_walker::fmi::behaviour;
+use hsi_walker::fmi::models;
 use std::ffi::{CStr, CString};
 use std::path::PathBuf;
 
@@ -86,8 +86,8 @@ fn instantiate(instantiate: Instantiate, guid: &str) -> (fmi2Component, Box<Log>
 
 #[test]
 fn a_foreign_guid_is_compared_with_the_loaded_models_own() {
-    let walker = behaviour::by_name("HsiWalker").unwrap().guid().to_owned();
-    let deck = behaviour::by_name("HsiDeck").unwrap().guid().to_owned();
+    let walker = models::by_name("HsiWalker").unwrap().guid().to_owned();
+    let deck = models::by_name("HsiDeck").unwrap().guid().to_owned();
     let (instantiate_deck, free) = load_as("HsiDeck");
 
     let (c, log) = instantiate(instantiate_deck, &walker);

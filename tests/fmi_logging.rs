@@ -104,7 +104,7 @@ fn a_formatting_logger_prints_the_exact_text() {
     );
 
     // A message of a running instance: an unknown log category.
-    let c = instantiate_formatting("formatting", &fmu::description::guid());
+    let c = instantiate_formatting("formatting", &fmu::models::walker::guid());
     assert!(!c.is_null());
     let category = CString::new("log%s%%").unwrap();
     let categories = [category.as_ptr()];

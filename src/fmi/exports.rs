@@ -19,9 +19,10 @@
 
 #![allow(non_snake_case)]
 
-use crate::fmi::behaviour::{self, ModelKind};
+use crate::fmi::framework::ModelKind;
 use crate::fmi::instance::{Failure, Instance, Outcome};
 use crate::fmi::logging::Logger;
+use crate::fmi::models;
 use crate::fmi::state::Call;
 use ::fmi::fmi2::binding::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate,
@@ -200,7 +201,7 @@ fn instantiate(
     let kind = match (loaded, given.as_deref()) {
         (Some(model), Some(guid)) => (guid == model.guid()).then_some(model),
         (Some(_), None) => None,
-        (None, guid) => guid.and_then(behaviour::by_guid),
+        (None, guid) => guid.and_then(models::by_guid),
     };
     if fmu_type != fmi2Type_fmi2CoSimulation {
         return refuse(format!(
@@ -227,7 +228,7 @@ fn instantiate(
 fn guid_mismatch(given: Option<&str>, loaded: Option<&'static ModelKind>) -> String {
     let quoted = given.map_or_else(|| "NULL".to_owned(), |g| format!("{g:?}"));
     let Some(model) = loaded else {
-        let known = behaviour::models()
+        let known = models::models()
             .iter()
             .map(|k| format!("{} {}", k.name, k.guid()))
             .collect::<Vec<_>>()
@@ -242,7 +243,7 @@ fn guid_mismatch(given: Option<&str>, loaded: Option<&'static ModelKind>) -> Str
          another version of {name}",
         model.guid()
     );
-    if let Some(other) = given.and_then(behaviour::by_guid) {
+    if let Some(other) = given.and_then(models::by_guid) {
         message.push_str(&format!(
             " (it is {}'s GUID: the importer loaded {name}'s binary with {}'s model description)",
             other.name, other.name
@@ -258,7 +259,7 @@ fn loaded_model() -> Option<&'static ModelKind> {
     static LOADED: OnceLock<Option<&'static ModelKind>> = OnceLock::new();
     *LOADED.get_or_init(|| {
         let path = library_path()?;
-        behaviour::by_name(path.file_stem()?.to_str()?)
+        models::by_name(path.file_stem()?.to_str()?)
     })
 }
 
@@ -498,10 +499,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(
 
 /// There are no String variables: names what a value reference is instead.
 fn no_string_variable(kind: &ModelKind, vr: fmi2ValueReference) -> Failure {
-    let what = match (kind.variable)(vr) {
-        Some((name, value_type)) => {
-            format!("value reference {vr} is {name}, a {value_type} variable")
-        }
+    let what = match kind.variable(vr) {
+        Some(var) => format!(
+            "value reference {vr} is {}, {} variable",
+            var.name,
+            var.value_type.with_article()
+        ),
         None => format!("unknown value reference {vr}"),
     };
     Failure::Refused(format!("{what}; this FMU has no String variables"))
