@@ -2,5 +2,6 @@
 //! flexible footbridge (point-mass walker on a modal deck), and its FMI 2.0
 //! co-simulation interface.
 
+pub mod codec;
 pub mod fmi;
 pub mod physics;

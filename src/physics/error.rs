@@ -115,3 +115,21 @@ impl fmt::Display for StateError {
 }
 
 impl std::error::Error for StateError {}
+
+impl From<crate::codec::CodecError> for StateError {
+    fn from(error: crate::codec::CodecError) -> Self {
+        use crate::codec::CodecError;
+        match error {
+            CodecError::Truncated {
+                needed, available, ..
+            } => StateError::Truncated { needed, available },
+            CodecError::BadLength { available, .. } => StateError::Truncated {
+                needed: available + 1,
+                available,
+            },
+            CodecError::InvalidFlag { .. } => StateError::Invalid("flag"),
+            CodecError::NonFinite { .. } => StateError::Invalid("value"),
+            CodecError::TrailingBytes(n) => StateError::TrailingBytes(n),
+        }
+    }
+}
