@@ -25,7 +25,109 @@ pub struct Gait {
     pub speed_dip: f64,
 }
 
+/// How one gait parameter is named and described to the outside world.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GaitField {
+    /// Field name, e.g. `step_length` (the FMU variable is `gait.<name>`).
+    pub name: &'static str,
+    /// The paper's symbol, e.g. `b_x`.
+    pub symbol: &'static str,
+    pub unit: &'static str,
+    pub description: &'static str,
+}
+
+const fn field(
+    name: &'static str,
+    symbol: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> GaitField {
+    GaitField {
+        name,
+        symbol,
+        unit,
+        description,
+    }
+}
+
 impl Gait {
+    /// The eight parameters in the order of [`Gait::to_array`].
+    pub const FIELDS: [GaitField; 8] = [
+        field(
+            "step_length",
+            "b_x",
+            "m",
+            "Step length b_x: forward distance covered in one step; gait changes act from the next foot change",
+        ),
+        field(
+            "step_width",
+            "b_y",
+            "m",
+            "Step width b_y: lateral distance between left and right foot",
+        ),
+        field(
+            "lateral_offset",
+            "h_y0",
+            "m",
+            "Mean lateral COM position h_y0 (eq. 4)",
+        ),
+        field(
+            "lateral_sway",
+            "h_y",
+            "m",
+            "Amplitude h_y of the lateral COM sway (eq. 4)",
+        ),
+        field(
+            "com_height",
+            "h_z0",
+            "m",
+            "Mean COM height h_z0 above the deck (eq. 5)",
+        ),
+        field(
+            "vertical_sway",
+            "h_z",
+            "m",
+            "Amplitude h_z of the vertical COM sway (eq. 5); must stay below gait.com_height",
+        ),
+        field("peak_speed", "v0", "m/s", "Peak forward speed v0 (eq. 1)"),
+        field(
+            "speed_dip",
+            "h_v",
+            "m/s",
+            "Dip h_v of the forward speed at mid-step (eq. 1); 0 <= h_v <= v0, which keeps f = (v0 pi - 2 h_v)/b_x > 0 (eq. 2)",
+        ),
+    ];
+
+    /// The parameters in the order of [`Gait::FIELDS`].
+    pub fn to_array(&self) -> [f64; 8] {
+        [
+            self.step_length,
+            self.step_width,
+            self.lateral_offset,
+            self.lateral_sway,
+            self.com_height,
+            self.vertical_sway,
+            self.peak_speed,
+            self.speed_dip,
+        ]
+    }
+
+    /// The gait from parameters in the order of [`Gait::FIELDS`] (not validated).
+    pub fn from_array(values: [f64; 8]) -> Gait {
+        let [step_length, step_width, lateral_offset, lateral_sway, com_height, vertical_sway, peak_speed, speed_dip] =
+            values;
+        Gait {
+            step_length,
+            step_width,
+            lateral_offset,
+            lateral_sway,
+            com_height,
+            vertical_sway,
+            peak_speed,
+            speed_dip,
+        }
+    }
+
     /// Trajectory 1 of section 3 (fast walking).
     pub const PAPER_FAST: Gait = Gait {
         step_length: 0.9,
@@ -79,11 +181,14 @@ impl Gait {
     /// non-negative (the walker never steps backwards) and implies eq. (2)'s
     /// `f > 0`; `h_z < h_z0` keeps the COM above the deck.
     pub fn validate(&self) -> Result<(), ParamError> {
-        positive("gait.step_length", self.step_length, "m")?;
-        non_negative("gait.step_width", self.step_width, "m")?;
-        finite("gait.lateral_offset", self.lateral_offset, "m")?;
-        non_negative("gait.lateral_sway", self.lateral_sway, "m")?;
-        positive("gait.com_height", self.com_height, "m")?;
+        // Sign of each field, in the order of FIELDS; the last three are
+        // checked with the combinations below.
+        type Check = fn(&str, f64, &str) -> Result<(), ParamError>;
+        const SIGNS: [Check; 5] = [positive, non_negative, finite, non_negative, positive];
+        let values = self.to_array();
+        for ((check, field), value) in SIGNS.iter().zip(&Self::FIELDS).zip(values) {
+            check(&format!("gait.{}", field.name), value, field.unit)?;
+        }
         non_negative("gait.vertical_sway", self.vertical_sway, "m")?;
         if self.vertical_sway >= self.com_height {
             return Err(ParamError::new(
