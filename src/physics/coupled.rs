@@ -44,7 +44,7 @@ impl ModeCoefficients {
 
     /// `q_k = -2 zeta_k omega_k eta_k' - omega_k^2 eta_k`: the free-vibration
     /// part of eq. (12).
-    fn restoring(&self, eta: f64, eta_dot: f64) -> f64 {
+    pub fn restoring(&self, eta: f64, eta_dot: f64) -> f64 {
         -self.two_zeta_omega * eta_dot - self.omega_squared * eta
     }
 }
@@ -66,20 +66,49 @@ pub fn reference_acceleration(
     eta: &[f64],
     eta_dot: &[f64],
 ) -> Vector3<f64> {
-    let footprint_velocity = Vector2::from(reference.footprint_velocity());
-    let footprint_acceleration = Vector2::from(reference.footprint_acceleration());
-    let mut f_r = Vector3::from(reference.acceleration);
-    for ((shape, &eta_k), &eta_dot_k) in at_footprint.iter().zip(eta).zip(eta_dot) {
+    accumulate_convective(
+        Vector3::from(reference.acceleration),
+        at_footprint,
+        &Vector2::from(reference.footprint_velocity()),
+        &Vector2::from(reference.footprint_acceleration()),
+        eta,
+        eta_dot,
+    )
+}
+
+/// The convective part of the acceleration under a footprint moving with
+/// velocity `v` and acceleration `a`, eq. (13):
+/// `sum_k [(v^T H_k v + J_k a) eta_k + 2 J_k v eta_k']`.
+pub fn convective_acceleration(
+    samples: &[ModeSample],
+    v: &Vector2<f64>,
+    a: &Vector2<f64>,
+    eta: &[f64],
+    eta_dot: &[f64],
+) -> Vector3<f64> {
+    accumulate_convective(Vector3::zeros(), samples, v, a, eta, eta_dot)
+}
+
+/// `start` plus the convective acceleration, summed mode by mode onto it.
+fn accumulate_convective(
+    start: Vector3<f64>,
+    samples: &[ModeSample],
+    v: &Vector2<f64>,
+    a: &Vector2<f64>,
+    eta: &[f64],
+    eta_dot: &[f64],
+) -> Vector3<f64> {
+    let mut total = start;
+    for ((shape, &eta_k), &eta_dot_k) in samples.iter().zip(eta).zip(eta_dot) {
         let curvature = Vector3::new(
-            footprint_velocity.dot(&(shape.hessian[0] * footprint_velocity)),
-            footprint_velocity.dot(&(shape.hessian[1] * footprint_velocity)),
-            footprint_velocity.dot(&(shape.hessian[2] * footprint_velocity)),
+            v.dot(&(shape.hessian[0] * v)),
+            v.dot(&(shape.hessian[1] * v)),
+            v.dot(&(shape.hessian[2] * v)),
         );
-        let slope_rate = shape.gradient * footprint_velocity;
-        f_r += (curvature + shape.gradient * footprint_acceleration) * eta_k
-            + slope_rate * (2.0 * eta_dot_k);
+        let slope_rate = shape.gradient * v;
+        total += (curvature + shape.gradient * a) * eta_k + slope_rate * (2.0 * eta_dot_k);
     }
-    f_r
+    total
 }
 
 /// `x_m' = x_r' + sum_k (J_k x_s' eta_k + phi_k eta_k')`, eq. (10).

@@ -19,10 +19,10 @@
 //! that `f = rigid_force - mass u''` can be solved inside the deck; see
 //! [`crate::physics::multi_deck`].
 
+use crate::codec::{Reader, Writer};
 use crate::physics::error::{ParamError, StateError};
-use crate::physics::gait::{finite, positive, Gait, Reference, ReferenceRates};
-use crate::physics::simulation::WalkerSetup;
-use crate::physics::walker::{Step, Walker};
+use crate::physics::gait::{Gait, Reference, ReferenceRates};
+use crate::physics::walker::{validate_mass, validate_setup, Step, Walker, WalkerSetup};
 
 /// The deck's motion under the COM footprint, in the deck frame (m, m/s,
 /// m/s^2): displacement `u(x_s, t)`, and its first and second total time
@@ -92,30 +92,14 @@ pub struct ExternalWalker {
 }
 
 /// Leading bytes of a serialized state: model tag and format version.
-const STATE_TAG: &[u8; 8] = b"HSIPED01";
-
-fn validate_mass(mass: f64) -> Result<(), ParamError> {
-    if mass.is_finite() && mass >= 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::new("walker.mass", mass, "finite and >= 0 kg"))
-    }
-}
+const STATE_TAG: &[u8; 8] = b"HSIPED02";
 
 impl ExternalWalker {
     /// The walker at `t = 0`, due to start at `setup.start_time`.
     pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
         gait.validate()?;
         validate_mass(mass)?;
-        finite("walker.start_position", setup.start_position, "m")?;
-        if !(setup.start_time.is_finite() && setup.start_time >= 0.0) {
-            return Err(ParamError::new(
-                "walker.start_time",
-                setup.start_time,
-                "finite and >= 0 s",
-            ));
-        }
-        positive("gravity", setup.gravity, "m/s2")?;
+        validate_setup(&setup)?;
         Ok(Self {
             setup,
             mass,
@@ -173,11 +157,7 @@ impl ExternalWalker {
 
     /// The walker at `time()`: at a foot change, the new step.
     fn walker_now(&self) -> Walker {
-        if self.time >= self.walker.next_event_time() {
-            self.walker.after_next_event()
-        } else {
-            self.walker
-        }
+        self.walker.at(self.time)
     }
 
     /// The step under way at `time()`.
@@ -267,121 +247,35 @@ impl ExternalWalker {
 
     /// Appends the dynamic state (mass, time, schedule) to `out`, bit-exact.
     pub fn write_state(&self, out: &mut Vec<u8>) {
-        let mut push = |v: u64| out.extend_from_slice(&v.to_le_bytes());
-        push(u64::from_le_bytes(*STATE_TAG));
-        push(self.mass.to_bits());
-        push(self.time.to_bits());
-        let w = &self.walker;
-        push(u64::from(w.started));
-        push(w.step);
-        push(w.segment.first_step);
-        push(w.segment.start_time.to_bits());
-        push(w.segment.start_x.to_bits());
-        for gait in std::iter::once(Some(w.segment.gait)).chain([w.pending_gait]) {
-            push(u64::from(gait.is_some()));
-            let g = gait.unwrap_or(w.segment.gait);
-            for v in gait_fields(&g) {
-                push(v.to_bits());
-            }
-        }
+        let mut w = Writer::append_to(out);
+        w.raw(STATE_TAG);
+        w.f64(self.mass);
+        w.f64(self.time);
+        self.walker.write(&mut w);
+        *out = w.into_bytes();
     }
 
     /// Restores a state written by [`ExternalWalker::write_state`]; on error
     /// nothing changes.
     pub fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        let mut words = bytes.chunks(8);
-        let mut next = || -> Result<u64, StateError> {
-            match words.next() {
-                Some(w) if w.len() == 8 => Ok(u64::from_le_bytes(w.try_into().expect("8 bytes"))),
-                Some(w) => Err(StateError::Truncated {
-                    needed: 8,
-                    available: w.len(),
-                }),
-                None => Err(StateError::Truncated {
-                    needed: 8,
-                    available: 0,
-                }),
-            }
-        };
-        if next()? != u64::from_le_bytes(*STATE_TAG) {
+        let mut r = Reader::new(bytes);
+        if r.take(STATE_TAG.len(), "tag")? != STATE_TAG {
             return Err(StateError::WrongFormat);
         }
-        let flag = |v: u64| match v {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(StateError::Invalid("flag")),
-        };
-        let mass = f64::from_bits(next()?);
-        let time = f64::from_bits(next()?);
-        let mut walker = self.walker;
-        walker.started = flag(next()?)?;
-        walker.step = next()?;
-        walker.segment.first_step = next()?;
-        walker.segment.start_time = f64::from_bits(next()?);
-        walker.segment.start_x = f64::from_bits(next()?);
-        let mut gaits = [None, None];
-        for gait in &mut gaits {
-            let present = flag(next()?)?;
-            let mut values = [0.0; 8];
-            for v in &mut values {
-                *v = f64::from_bits(next()?);
-            }
-            if present {
-                *gait = Some(gait_from_fields(values));
-            }
-        }
-        if words.next().is_some() {
-            return Err(StateError::TrailingBytes(bytes.len() % 8 + 8));
-        }
-        walker.segment.gait = gaits[0].ok_or(StateError::Invalid("gait"))?;
-        walker.pending_gait = gaits[1];
-        let gaits_valid = walker.segment.gait.validate().is_ok()
-            && walker.pending_gait.is_none_or(|g| g.validate().is_ok());
+        let mass = r.f64("walker mass")?;
+        let time = r.f64("time")?;
+        let walker = self.walker.read(&mut r, time)?;
+        r.finish()?;
         if validate_mass(mass).is_err() {
             return Err(StateError::Invalid("walker mass"));
         }
         if !time.is_finite() || time < 0.0 {
             return Err(StateError::Invalid("time"));
         }
-        if !gaits_valid
-            || walker.step < walker.segment.first_step
-            || !walker.segment.start_time.is_finite()
-            || !walker.segment.start_x.is_finite()
-            || (!walker.started && walker.step != 0)
-            || time > walker.next_event_time()
-        {
-            return Err(StateError::Invalid("walker schedule"));
-        }
         self.mass = mass;
         self.time = time;
         self.walker = walker;
         Ok(())
-    }
-}
-
-fn gait_fields(g: &Gait) -> [f64; 8] {
-    [
-        g.step_length,
-        g.step_width,
-        g.lateral_offset,
-        g.lateral_sway,
-        g.com_height,
-        g.vertical_sway,
-        g.peak_speed,
-        g.speed_dip,
-    ]
-}
-
-fn gait_from_fields(v: [f64; 8]) -> Gait {
-    Gait {
-        step_length: v[0],
-        step_width: v[1],
-        lateral_offset: v[2],
-        lateral_sway: v[3],
-        com_height: v[4],
-        vertical_sway: v[5],
-        peak_speed: v[6],
-        speed_dip: v[7],
     }
 }
 

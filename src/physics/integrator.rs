@@ -7,7 +7,8 @@
 //! discontinuity. The last stage is the first of the next step (FSAL); the
 //! dense output lets a co-simulation step end inside an integrator step.
 
-use crate::physics::error::SimError;
+use crate::codec::{Reader, Writer};
+use crate::physics::error::{SimError, StateError};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -328,6 +329,211 @@ where
 pub fn update_peaks(peaks: &mut [f64], y: &[f64]) {
     for (peak, value) in peaks.iter_mut().zip(y) {
         *peak = peak.max(value.abs());
+    }
+}
+
+/// Work counters of the integrator since the start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Statistics {
+    pub accepted_steps: u64,
+    pub rejected_steps: u64,
+    pub rhs_evaluations: u64,
+}
+
+/// The integrator's state for `y' = F(t, y)`: the last node, `F` there, the
+/// proposed next step, the dense output of the step that ends at the node,
+/// the error scale and the work counters. Every engine drives one; it never
+/// crosses the limit it is given, so the caller decides where `F` jumps.
+#[derive(Clone, Debug)]
+pub struct Stepper {
+    control: StepControl,
+    node_time: f64,
+    node: Vec<f64>,
+    /// `F(node_time, node)`, valid unless a break or an input change intervened.
+    derivative: Vec<f64>,
+    derivative_valid: bool,
+    /// Proposed width of the next step (0: none yet).
+    next_step: f64,
+    dense: Interpolant,
+    dense_valid: bool,
+    /// Largest magnitude of each component so far: the error scale.
+    peaks: Vec<f64>,
+    statistics: Statistics,
+    stages: Stages,
+}
+
+impl Stepper {
+    /// At rest (`y = 0`) at `t = 0`.
+    pub fn new(dim: usize, control: StepControl) -> Self {
+        Self {
+            control,
+            node_time: 0.0,
+            node: vec![0.0; dim],
+            derivative: vec![0.0; dim],
+            derivative_valid: false,
+            next_step: 0.0,
+            dense: Interpolant::default(),
+            dense_valid: false,
+            peaks: vec![0.0; dim],
+            statistics: Statistics::default(),
+            stages: Stages::new(dim),
+        }
+    }
+
+    pub fn node_time(&self) -> f64 {
+        self.node_time
+    }
+
+    pub fn node(&self) -> &[f64] {
+        &self.node
+    }
+
+    pub fn statistics(&self) -> Statistics {
+        self.statistics
+    }
+
+    /// One error-controlled step from the node that does not pass `limit`
+    /// (see [`controlled_step`]); the node, its derivative (FSAL), the dense
+    /// output, the peaks and the counters move with it.
+    pub fn step<F>(&mut self, rhs: &mut F, limit: f64) -> Result<Taken, SimError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), SimError>,
+    {
+        let mut evaluations = 0u64;
+        let mut counted = |t: f64, y: &[f64], dy: &mut [f64]| {
+            evaluations += 1;
+            rhs(t, y, dy)
+        };
+        if !self.derivative_valid {
+            counted(self.node_time, &self.node, &mut self.derivative)?;
+            self.derivative_valid = true;
+        }
+        let taken = controlled_step(
+            &mut counted,
+            self.node_time,
+            &self.node,
+            &self.derivative,
+            self.next_step,
+            limit,
+            self.control,
+            &self.peaks,
+            &mut self.stages,
+        )?;
+        interpolant(
+            self.node_time,
+            &self.node,
+            taken.width,
+            &self.stages,
+            &mut self.dense,
+        );
+        let (y_new, derivative_new) = accepted(&self.stages);
+        self.node.copy_from_slice(y_new);
+        self.derivative.copy_from_slice(derivative_new);
+        self.node_time = taken.end;
+        self.dense_valid = true;
+        self.next_step = taken.next_step;
+        update_peaks(&mut self.peaks, &self.node);
+        self.statistics.accepted_steps += 1;
+        self.statistics.rejected_steps += taken.rejections;
+        self.statistics.rhs_evaluations += evaluations;
+        Ok(taken)
+    }
+
+    /// `y(t)` for `t` in the last step (dense output), or the node.
+    pub fn state_at(&self, t: f64, y: &mut [f64]) {
+        if t == self.node_time || !self.dense_valid {
+            y.copy_from_slice(&self.node);
+        } else {
+            self.dense.evaluate(t, y);
+        }
+    }
+
+    /// Moves the node back to `t` inside the last step, so that an input
+    /// change acts from `t` on; `F` is evaluated afresh there.
+    pub fn restart_at(&mut self, t: f64) {
+        if t < self.node_time && self.dense_valid {
+            let mut y = std::mem::take(&mut self.node);
+            self.dense.evaluate(t, &mut y);
+            self.node = y;
+            self.node_time = t;
+        }
+        self.dense_valid = false;
+        self.derivative_valid = false;
+    }
+
+    /// `F` jumps at the node (a break): evaluate it afresh before the next step.
+    pub fn invalidate_derivative(&mut self) {
+        self.derivative_valid = false;
+    }
+
+    /// Appends the complete state, bit-exact.
+    pub fn write(&self, w: &mut Writer) {
+        w.f64(self.node_time);
+        w.f64(self.next_step);
+        w.f64s(&self.node);
+        w.bool(self.derivative_valid);
+        w.f64s(&self.derivative);
+        w.bool(self.dense_valid);
+        if self.dense_valid {
+            w.f64(self.dense.start);
+            w.f64(self.dense.width);
+            w.f64s(&self.dense.coefficients);
+        }
+        w.f64s(&self.peaks);
+        w.u64(self.statistics.accepted_steps);
+        w.u64(self.statistics.rejected_steps);
+        w.u64(self.statistics.rhs_evaluations);
+    }
+
+    /// Reads what [`Stepper::write`] wrote for a stepper of the same
+    /// dimension; on error `self` is unchanged.
+    pub fn read(&mut self, r: &mut Reader<'_>) -> Result<(), StateError> {
+        let dim = self.node.len();
+        let mut next = self.clone();
+        next.node_time = r.f64("node time")?;
+        next.next_step = r.f64("step size")?;
+        r.f64s_into(&mut next.node, "node")?;
+        next.derivative_valid = r.bool("derivative")?;
+        r.f64s_into(&mut next.derivative, "derivative")?;
+        next.dense_valid = r.bool("dense output")?;
+        next.dense.coefficients.resize(5 * dim, 0.0);
+        if next.dense_valid {
+            next.dense.start = r.f64("dense start")?;
+            next.dense.width = r.f64("dense width")?;
+            r.f64s_into(&mut next.dense.coefficients, "dense output")?;
+        }
+        r.f64s_into(&mut next.peaks, "peaks")?;
+        next.statistics = Statistics {
+            accepted_steps: r.u64("accepted steps")?,
+            rejected_steps: r.u64("rejected steps")?,
+            rhs_evaluations: r.u64("evaluations")?,
+        };
+        let finite = |values: &[f64]| values.iter().all(|v| v.is_finite());
+        if !(next.node_time.is_finite() && next.node_time >= 0.0) {
+            return Err(StateError::Invalid("time"));
+        }
+        if !(next.next_step.is_finite() && next.next_step >= 0.0) {
+            return Err(StateError::Invalid("step size"));
+        }
+        if !(finite(&next.node) && finite(&next.derivative) && finite(&next.peaks)) {
+            return Err(StateError::Invalid("modal state"));
+        }
+        if next.dense_valid
+            && !(next.dense.start.is_finite()
+                && next.dense.width > 0.0
+                && next.dense.start <= next.node_time
+                && finite(&next.dense.coefficients))
+        {
+            return Err(StateError::Invalid("dense output"));
+        }
+        *self = next;
+        Ok(())
+    }
+
+    /// Whether [`Stepper::state_at`] can report `t`: not after the node,
+    /// and inside the last step if its dense output is kept.
+    pub fn can_report(&self, t: f64) -> bool {
+        t <= self.node_time && (!self.dense_valid || self.dense.start <= t)
     }
 }
 

@@ -4,20 +4,27 @@
 //! prescribed gait trajectory (section 2.1, eqs. 1-5) deformed with the deck
 //! (eq. 6); the gravity and inertia forces of the mass (eq. 9) load the deck
 //! at the stance foot; the deck is a set of modes (eqs. 7-8, 12). The coupled
-//! equations (eqs. 10-14) are integrated by an embedded Runge-Kutta pair that
-//! lands on every foot change.
+//! equations (eqs. 10-14, and their many-walker form) are integrated by one
+//! engine ([`engine`]) with an embedded Runge-Kutta pair that lands on every
+//! foot change; [`Simulation`] and [`multi_deck::MultiWalkerDeck`] are its
+//! faces, [`external::ExternalWalker`] the walker with the deck outside.
 
 pub mod coupled;
 pub mod deck;
+pub mod engine;
 pub mod error;
 pub mod external;
 pub mod gait;
 pub mod integrator;
+pub mod loads;
 pub mod multi_deck;
+pub mod outputs;
+pub mod ports;
 pub mod simulation;
+pub mod solve;
 pub mod walker;
 
 pub use deck::{BeamDeck, ModalDeck, ModalProperties, ModeSample, ModeShapes};
 pub use error::{ParamError, SimError, StateError};
-pub use gait::Gait;
+pub use gait::{Gait, GaitField};
 pub use simulation::{Outputs, Simulation, SolverOptions, WalkerSetup};

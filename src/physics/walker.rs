@@ -7,7 +7,36 @@
 //! `x_s + (i - first) b_x`. Computing times by multiplication, not by summing
 //! periods, keeps them free of drift over long walks.
 
-use crate::physics::gait::{advance_in_step, Gait, Reference, StepMotion};
+use crate::codec::{Reader, Writer};
+use crate::physics::error::{ParamError, StateError};
+use crate::physics::gait::{advance_in_step, finite, positive, Gait, Reference, StepMotion};
+
+/// Where and when a walker starts, and gravity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkerSetup {
+    /// `x0`: forward position of the COM at the start (m); may be negative.
+    pub start_position: f64,
+    /// `t0`: time the walker takes its first step (s). Before it the walker
+    /// is not on the structure and the deck vibrates freely.
+    pub start_time: f64,
+    /// `g` (m/s^2), acting along `-z`.
+    pub gravity: f64,
+    /// Human-structure interaction on (the paper's model, eqs. 10-14). Off,
+    /// the walker follows its reference trajectory on a deck that does not
+    /// move it, and loads the deck with `m (g - x_r'')`: the moving-force model.
+    pub interaction: bool,
+}
+
+impl Default for WalkerSetup {
+    fn default() -> Self {
+        Self {
+            start_position: 0.0,
+            start_time: 0.0,
+            gravity: 9.81,
+            interaction: true,
+        }
+    }
+}
 
 /// A run of steps with one gait.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -184,4 +213,85 @@ impl Walker {
     pub fn requested_gait(&self) -> Gait {
         self.pending_gait.unwrap_or(self.segment.gait)
     }
+
+    /// The walker as it stands at `time`: at a foot change (or the start)
+    /// already reached, the new step.
+    pub fn at(&self, time: f64) -> Walker {
+        if time >= self.next_event_time() {
+            self.after_next_event()
+        } else {
+            *self
+        }
+    }
+
+    /// Appends the schedule, bit-exact.
+    pub fn write(&self, w: &mut Writer) {
+        w.bool(self.started);
+        w.u64(self.step);
+        w.u64(self.segment.first_step);
+        w.f64(self.segment.start_time);
+        w.f64(self.segment.start_x);
+        w.f64s(&self.segment.gait.to_array());
+        w.bool(self.pending_gait.is_some());
+        if let Some(gait) = &self.pending_gait {
+            w.f64s(&gait.to_array());
+        }
+    }
+
+    /// Reads what [`Walker::write`] wrote, for a walker whose state is
+    /// valid at `time`; the start time is this walker's.
+    pub fn read(&self, r: &mut Reader<'_>, time: f64) -> Result<Walker, StateError> {
+        let mut next = *self;
+        next.started = r.bool("walking")?;
+        next.step = r.u64("step")?;
+        next.segment.first_step = r.u64("segment")?;
+        next.segment.start_time = r.f64("segment start")?;
+        next.segment.start_x = r.f64("segment position")?;
+        next.segment.gait = read_gait(r)?;
+        next.pending_gait = if r.bool("pending gait")? {
+            Some(read_gait(r)?)
+        } else {
+            None
+        };
+        let gaits_valid = next.segment.gait.validate().is_ok()
+            && next.pending_gait.is_none_or(|gait| gait.validate().is_ok());
+        if !gaits_valid
+            || next.step < next.segment.first_step
+            || !next.segment.start_time.is_finite()
+            || !next.segment.start_x.is_finite()
+            || (!next.started && next.step != 0)
+            || time > next.next_event_time()
+        {
+            return Err(StateError::Invalid("walker schedule"));
+        }
+        Ok(next)
+    }
+}
+
+fn read_gait(r: &mut Reader<'_>) -> Result<Gait, StateError> {
+    let mut values = [0.0; 8];
+    r.f64s_into(&mut values, "gait")?;
+    Ok(Gait::from_array(values))
+}
+
+/// Refuses a walker mass that is not finite and `>= 0`.
+pub fn validate_mass(mass: f64) -> Result<(), ParamError> {
+    if mass.is_finite() && mass >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new("walker.mass", mass, "finite and >= 0 kg"))
+    }
+}
+
+/// Refuses a start or gravity the schedule cannot work with.
+pub fn validate_setup(setup: &WalkerSetup) -> Result<(), ParamError> {
+    finite("walker.start_position", setup.start_position, "m")?;
+    if !(setup.start_time.is_finite() && setup.start_time >= 0.0) {
+        return Err(ParamError::new(
+            "walker.start_time",
+            setup.start_time,
+            "finite and >= 0 s",
+        ));
+    }
+    positive("gravity", setup.gravity, "m/s2")
 }

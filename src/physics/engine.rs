@@ -1,0 +1,394 @@
+//! The one engine: a modal deck carrying any number of internal walkers
+//! (their eq. 14 solved with the deck, MODEL.md "Many walkers") plus the
+//! external loads of any number of ports, advanced by a co-simulation master.
+//!
+//! The integrator works on `y = (eta, eta')` and never crosses a break: a
+//! walker's start, a foot change, a walker's footprint crossing a kink of the
+//! mode shapes, a port's announced change or its loaded footprint crossing a
+//! kink. Without ports its steps may reach past the requested time and the
+//! state there comes from the dense output, so they do not depend on the
+//! communication grid; with ports it lands on every communication point,
+//! since the port loads are samples valid until the next one.
+
+use crate::codec::{Reader, Writer};
+use crate::physics::coupled::{Contact, ModeCoefficients};
+use crate::physics::deck::ModalDeck;
+use crate::physics::error::{ParamError, SimError, StateError};
+use crate::physics::gait::Gait;
+use crate::physics::integrator::{Statistics, StepControl, Stepper};
+use crate::physics::loads::{ActiveWalker, Loading, Report, Scratch};
+use crate::physics::ports::{PortLoad, Ports};
+use crate::physics::simulation::SolverOptions;
+use crate::physics::walker::{validate_mass, validate_setup, Walker, WalkerSetup};
+use nalgebra::Vector3;
+
+/// A walker the engine carries: its setup, mass and gait schedule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkerOnDeck {
+    pub setup: WalkerSetup,
+    pub mass: f64,
+    pub walker: Walker,
+}
+
+impl WalkerOnDeck {
+    /// A walker due to start at `setup.start_time`, after checking every value.
+    pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
+        gait.validate()?;
+        validate_mass(mass)?;
+        validate_setup(&setup)?;
+        Ok(Self {
+            setup,
+            mass,
+            walker: Walker::new(setup.start_position, setup.start_time, gait),
+        })
+    }
+
+    fn active(
+        &self,
+        walker: &Walker,
+        deck: &ModalDeck,
+        modes: &[ModeCoefficients],
+    ) -> ActiveWalker {
+        ActiveWalker::new(walker, self.mass, &self.setup, deck, modes)
+    }
+}
+
+/// The deck with its walkers and ports (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct Engine {
+    deck: ModalDeck,
+    coefficients: Vec<ModeCoefficients>,
+    kinks: Vec<f64>,
+    options: SolverOptions,
+    push_through: bool,
+    // Dynamic state: everything below is saved by `write_state`.
+    walkers: Vec<WalkerOnDeck>,
+    ports: Ports,
+    /// The instant the master has reached (`<=` the stepper's node).
+    time: f64,
+    stepper: Stepper,
+    // Derived from the schedules at the node: each walker's share of the
+    // step under way.
+    active: Vec<ActiveWalker>,
+    scratch: Scratch,
+}
+
+impl Engine {
+    /// The deck at rest at `t = 0` with `walkers` and `ports` unloaded ports.
+    pub fn new(
+        deck: ModalDeck,
+        walkers: Vec<WalkerOnDeck>,
+        ports: usize,
+        options: SolverOptions,
+    ) -> Result<Self, ParamError> {
+        options.validate()?;
+        let n = deck.mode_count();
+        let coefficients = ModeCoefficients::of_deck(&deck);
+        // Steps short enough that the pair never amplifies a free vibration.
+        let control = StepControl::new(options.tolerance, deck.highest_angular_frequency());
+        Ok(Self {
+            kinks: deck.shapes().kinks_along_x(),
+            options,
+            push_through: true,
+            active: Vec::new(),
+            scratch: Scratch::new(n, walkers.len()),
+            walkers,
+            ports: Ports::new(ports, n),
+            time: 0.0,
+            stepper: Stepper::new(2 * n, control),
+            coefficients,
+            deck,
+        })
+    }
+
+    /// Whether one walker without ports uses eq. (14)'s 3x3 push-through
+    /// form (the default) or the dense `n_m x n_m` solve.
+    pub fn set_push_through(&mut self, allowed: bool) {
+        self.push_through = allowed;
+        self.stepper.invalidate_derivative();
+    }
+
+    pub fn deck(&self) -> &ModalDeck {
+        &self.deck
+    }
+
+    pub fn options(&self) -> SolverOptions {
+        self.options
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn statistics(&self) -> Statistics {
+        self.stepper.statistics()
+    }
+
+    pub fn walkers(&self) -> &[WalkerOnDeck] {
+        &self.walkers
+    }
+
+    pub fn ports(&self) -> &Ports {
+        &self.ports
+    }
+
+    pub fn mode_coefficients(&self) -> &[ModeCoefficients] {
+        &self.coefficients
+    }
+
+    /// Walker `j` as it stands at `time()`: at a foot change the new step.
+    pub fn walker_now(&self, j: usize) -> Walker {
+        self.walkers[j].walker.at(self.time)
+    }
+
+    /// A new mass of walker `j` acts from the current instant on.
+    pub fn set_mass(&mut self, j: usize, mass: f64) -> Result<(), ParamError> {
+        validate_mass(mass)?;
+        if mass.to_bits() != self.walkers[j].mass.to_bits() {
+            self.stepper.restart_at(self.time);
+            self.walkers[j].mass = mass;
+        }
+        Ok(())
+    }
+
+    /// A new gait of walker `j` acts from its next foot change (MODEL.md,
+    /// "Inputs that change during a run"); before the start it is the first
+    /// step's gait. A value that is not a gait is refused and the old stays.
+    pub fn set_gait(&mut self, j: usize, gait: Gait) -> Result<(), ParamError> {
+        gait.validate()?;
+        let walker = &mut self.walkers[j].walker;
+        if self.time >= walker.next_event_time() {
+            // The current instant is a foot change already reported as the
+            // new step: the request is for the step after it.
+            walker.take_next_event();
+            self.stepper.invalidate_derivative();
+        }
+        walker.request_gait(gait);
+        Ok(())
+    }
+
+    /// New port loads, sampled now; on error nothing changes.
+    pub fn set_loads(&mut self, loads: &[PortLoad]) -> Result<(), ParamError> {
+        assert_eq!(loads.len(), self.ports.len(), "one load per port");
+        Ports::validate(loads)?;
+        if self
+            .ports
+            .set(loads, self.time, &self.deck, &self.coefficients)
+        {
+            self.stepper.restart_at(self.time);
+        }
+        Ok(())
+    }
+
+    /// Advances the coupled state to `t_end >= time()`.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
+        if !(t_end.is_finite() && t_end >= self.time) {
+            return Err(SimError::BadTarget {
+                current: self.time,
+                target: t_end,
+            });
+        }
+        while self.stepper.node_time() < t_end {
+            self.integrate_one_step(t_end)?;
+        }
+        self.time = t_end;
+        Ok(())
+    }
+
+    /// Takes every walker event the node has reached.
+    fn take_events(&mut self) {
+        let node_time = self.stepper.node_time();
+        for on_deck in &mut self.walkers {
+            while node_time >= on_deck.walker.next_event_time() {
+                on_deck.walker.take_next_event();
+                self.stepper.invalidate_derivative();
+            }
+        }
+    }
+
+    /// The next break after the node (infinite if none).
+    fn next_break(&self, t_end: f64) -> f64 {
+        let node_time = self.stepper.node_time();
+        let resolution = 1e-12 * node_time.abs().max(1.0);
+        let mut limit = f64::INFINITY;
+        for on_deck in &self.walkers {
+            let walker = &on_deck.walker;
+            let event = walker.next_event_time();
+            if !walker.started {
+                limit = limit.min(event);
+                continue;
+            }
+            let step = walker.current_step();
+            limit = self
+                .kinks
+                .iter()
+                .filter_map(|&x| step.time_reaching(x, node_time))
+                .filter(|&t| t > node_time + resolution)
+                .fold(limit.min(event), f64::min);
+        }
+        if !self.ports.is_empty() {
+            limit = limit.min(self.ports.next_break(node_time, t_end, &self.kinks));
+        }
+        limit
+    }
+
+    fn integrate_one_step(&mut self, t_end: f64) -> Result<(), SimError> {
+        self.take_events();
+        let next_break = self.next_break(t_end);
+        let limit = if self.ports.is_empty() {
+            next_break
+        } else {
+            next_break.min(t_end)
+        };
+        let active: Vec<ActiveWalker> = self
+            .walkers
+            .iter()
+            .map(|w| w.active(&w.walker, &self.deck, &self.coefficients))
+            .collect();
+        self.active = active;
+        let n = self.coefficients.len();
+        let loading = Loading {
+            deck: &self.deck,
+            coefficients: &self.coefficients,
+            walkers: &self.active,
+            ports: &self.ports,
+            push_through: self.push_through,
+        };
+        let scratch = &mut self.scratch;
+        let mut evaluate = |t: f64, y: &[f64], dy: &mut [f64]| {
+            let (eta, eta_dot) = y.split_at(n);
+            let (d_eta, d_eta_dot) = dy.split_at_mut(n);
+            d_eta.copy_from_slice(eta_dot);
+            loading.accelerations(t, eta, eta_dot, d_eta_dot, scratch, None)
+        };
+        let taken = self.stepper.step(&mut evaluate, limit)?;
+        if taken.landed && limit == next_break {
+            // F is discontinuous at a break: start afresh there.
+            self.stepper.invalidate_derivative();
+            if self.ports.changes_at(limit) {
+                self.ports
+                    .update_effective(limit, &self.deck, &self.coefficients);
+            }
+        }
+        Ok(())
+    }
+
+    /// `(eta, eta')` at `time()`.
+    pub fn state_now(&self, y: &mut [f64]) {
+        self.stepper.state_at(self.time, y);
+    }
+
+    /// `eta''` at `time()` with every walker as it stands then, and (if
+    /// asked) each walker's contact and each port's extrapolated force.
+    pub fn accelerations_now(
+        &self,
+        eta: &[f64],
+        eta_dot: &[f64],
+        eta_ddot: &mut [f64],
+        report: Option<Report<'_>>,
+    ) -> Result<(), SimError> {
+        let active: Vec<ActiveWalker> = (0..self.walkers.len())
+            .map(|j| self.walkers[j].active(&self.walker_now(j), &self.deck, &self.coefficients))
+            .collect();
+        let loading = Loading {
+            deck: &self.deck,
+            coefficients: &self.coefficients,
+            walkers: &active,
+            ports: &self.ports,
+            push_through: self.push_through,
+        };
+        let mut scratch = self.scratch.clone();
+        loading.accelerations(self.time, eta, eta_dot, eta_ddot, &mut scratch, report)
+    }
+
+    /// Every walker's contact (NaN if the system is singular) and every
+    /// port's force, with `eta''`, at `time()`.
+    pub fn contacts_now(
+        &self,
+        eta: &[f64],
+        eta_dot: &[f64],
+        eta_ddot: &mut [f64],
+    ) -> (Vec<Contact>, Vec<Vector3<f64>>) {
+        let mut contacts = vec![Contact::default(); self.walkers.len()];
+        let mut port_forces = vec![Vector3::zeros(); self.ports.len()];
+        let report = Report {
+            contacts: &mut contacts,
+            port_forces: &mut port_forces,
+        };
+        if self
+            .accelerations_now(eta, eta_dot, eta_ddot, Some(report))
+            .is_err()
+        {
+            eta_ddot.fill(f64::NAN);
+            contacts.fill(Contact {
+                force: Vector3::repeat(f64::NAN),
+                com_acceleration: Vector3::repeat(f64::NAN),
+            });
+        }
+        (contacts, port_forces)
+    }
+
+    /// Appends the complete dynamic state (everything but deck and
+    /// options), bit-exact, after `tag`.
+    pub fn write_state(&self, tag: &[u8; 8], out: &mut Vec<u8>) {
+        let mut w = Writer::append_to(out);
+        w.raw(tag);
+        w.u64(self.coefficients.len() as u64);
+        for on_deck in &self.walkers {
+            w.f64(on_deck.mass);
+            on_deck.walker.write(&mut w);
+        }
+        self.ports.write(&mut w);
+        w.f64(self.time);
+        self.stepper.write(&mut w);
+        *out = w.into_bytes();
+    }
+
+    /// Restores a state written by [`Engine::write_state`] with the same
+    /// `tag` for the same deck, walker and port count. On error nothing changes.
+    pub fn read_state(&mut self, tag: &[u8; 8], bytes: &[u8]) -> Result<(), StateError> {
+        let mut r = Reader::new(bytes);
+        if r.take(tag.len(), "tag")? != tag {
+            return Err(StateError::WrongFormat);
+        }
+        let n = self.coefficients.len();
+        let found = r.u64("mode count")?;
+        if found != n as u64 {
+            return Err(StateError::ModeCountMismatch {
+                expected: n,
+                found: usize::try_from(found).unwrap_or(usize::MAX),
+            });
+        }
+        let mut walkers = self.walkers.clone();
+        let mut schedules = Vec::with_capacity(walkers.len());
+        for on_deck in &mut walkers {
+            on_deck.mass = r.f64("walker mass")?;
+            if validate_mass(on_deck.mass).is_err() {
+                return Err(StateError::Invalid("walker mass"));
+            }
+            schedules.push(on_deck.walker.read(&mut r, f64::NEG_INFINITY)?);
+        }
+        let ports = self.ports.read(&mut r)?;
+        let time = r.f64("time")?;
+        let mut stepper = self.stepper.clone();
+        stepper.read(&mut r)?;
+        r.finish()?;
+        let node_time = stepper.node_time();
+        if !(time.is_finite() && time >= ports.load_time() && stepper.can_report(time)) {
+            return Err(StateError::Invalid("time"));
+        }
+        for (on_deck, schedule) in walkers.iter_mut().zip(schedules) {
+            if node_time > schedule.next_event_time() {
+                return Err(StateError::Invalid("walker schedule"));
+            }
+            on_deck.walker = schedule;
+        }
+        let mut ports = ports;
+        ports.update_effective(time, &self.deck, &self.coefficients);
+        self.walkers = walkers;
+        self.ports = ports;
+        self.time = time;
+        self.stepper = stepper;
+        Ok(())
+    }
+}

@@ -1,0 +1,294 @@
+//! The right-hand side of the deck with its walkers and ports: `eta''` from
+//! `(t, eta, eta')` (MODEL.md, "Many walkers", divided through by `M`):
+//!
+//! `[I + sum_j m_j B_j Phi(x_s,j)] eta'' = q + sum_j B_j m_j (g - f_r,j) + sum_p B_p (F_p - m_p C_p)`
+//!
+//! with `B_j = diag(1/M_k) Phi(r_j)^T`, `q = -2 Z Omega eta' - Omega^2 eta`,
+//! `f_r,j` of eq. (13) for walker `j` and, for a port `p`, the extrapolated
+//! force `F_p`, the mass `m_p` riding at its footprint and the convective
+//! acceleration `C_p` there (see [`crate::physics::ports`]). A walker with
+//! the interaction off adds `B_j m_j (g - x_r,j'')` and nothing on the left.
+//! One walker and no port is eq. (14), solved by the 3x3 push-through form
+//! of [`crate::physics::coupled`]; anything else by a dense solve.
+
+use crate::physics::coupled::{
+    convective_acceleration, free_accelerations, influence, moving_force_accelerations,
+    reference_acceleration, walking_accelerations, Contact, ModeCoefficients,
+};
+use crate::physics::deck::{ModalDeck, ModeSample};
+use crate::physics::error::SimError;
+use crate::physics::gait::StepMotion;
+use crate::physics::ports::Ports;
+use crate::physics::solve::solve_in_place;
+use crate::physics::walker::{Walker, WalkerSetup};
+use nalgebra::Vector3;
+
+/// A walker's share of the right-hand side during one step of its schedule.
+#[derive(Clone, Debug)]
+pub struct ActiveWalker {
+    /// The reference motion of the step under way; `None` before the start.
+    pub motion: Option<StepMotion>,
+    pub mass: f64,
+    pub interaction: bool,
+    pub gravity: Vector3<f64>,
+    /// Rows of `B_j` at the stance foot (zero before the start).
+    pub rows: Vec<Vector3<f64>>,
+}
+
+impl ActiveWalker {
+    /// `walker`'s share in its current step.
+    pub fn new(
+        walker: &Walker,
+        mass: f64,
+        setup: &WalkerSetup,
+        deck: &ModalDeck,
+        coefficients: &[ModeCoefficients],
+    ) -> Self {
+        let n = coefficients.len();
+        let mut rows = vec![Vector3::zeros(); n];
+        let step = walker.started.then(|| walker.current_step());
+        if let Some(step) = &step {
+            let [x, y] = step.stance_foot();
+            let mut at_foot = vec![ModeSample::default(); n];
+            deck.shapes().evaluate(x, y, &mut at_foot);
+            influence(coefficients, &at_foot, &mut rows);
+        }
+        Self {
+            motion: step.map(|step| step.motion()),
+            mass,
+            interaction: setup.interaction,
+            gravity: Vector3::new(0.0, 0.0, -setup.gravity),
+            rows,
+        }
+    }
+}
+
+/// Work space of the right-hand side.
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    samples: Vec<ModeSample>,
+    /// The shapes at each walker's footprint (walker-major).
+    footprints: Vec<ModeSample>,
+    /// Each walker's `f_r` of eq. (13).
+    reference_accelerations: Vec<Vector3<f64>>,
+    matrix: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+impl Scratch {
+    pub fn new(modes: usize, walkers: usize) -> Self {
+        Self {
+            samples: vec![ModeSample::default(); modes],
+            footprints: vec![ModeSample::default(); modes * walkers],
+            reference_accelerations: vec![Vector3::zeros(); walkers],
+            matrix: vec![0.0; modes * modes],
+            rhs: vec![0.0; modes],
+        }
+    }
+}
+
+/// What the right-hand side reports besides `eta''`, when asked.
+pub struct Report<'a> {
+    /// Each walker's contact force and COM acceleration.
+    pub contacts: &'a mut [Contact],
+    /// Each port's extrapolated force `F_p`.
+    pub port_forces: &'a mut [Vector3<f64>],
+}
+
+/// The inputs of the right-hand side in one phase of every schedule.
+pub struct Loading<'a> {
+    pub deck: &'a ModalDeck,
+    pub coefficients: &'a [ModeCoefficients],
+    pub walkers: &'a [ActiveWalker],
+    pub ports: &'a Ports,
+    /// Whether one walker without ports may use the 3x3 push-through form.
+    pub push_through: bool,
+}
+
+impl Loading<'_> {
+    /// `eta''` at `(t, eta, eta')`.
+    pub fn accelerations(
+        &self,
+        t: f64,
+        eta: &[f64],
+        eta_dot: &[f64],
+        eta_ddot: &mut [f64],
+        scratch: &mut Scratch,
+        report: Option<Report<'_>>,
+    ) -> Result<(), SimError> {
+        if self.push_through && self.walkers.len() == 1 && self.ports.is_empty() {
+            let contact = self.one_walker(t, eta, eta_dot, eta_ddot, scratch)?;
+            if let Some(report) = report {
+                report.contacts[0] = contact;
+            }
+            return Ok(());
+        }
+        self.dense(t, eta, eta_dot, eta_ddot, scratch, report)
+    }
+
+    /// Eq. (14) for the only walker, as the monolithic model has it.
+    fn one_walker(
+        &self,
+        t: f64,
+        eta: &[f64],
+        eta_dot: &[f64],
+        eta_ddot: &mut [f64],
+        scratch: &mut Scratch,
+    ) -> Result<Contact, SimError> {
+        let walker = &self.walkers[0];
+        let Some(motion) = &walker.motion else {
+            free_accelerations(self.coefficients, eta, eta_dot, eta_ddot);
+            return Ok(Contact::default());
+        };
+        let reference = motion.reference(t);
+        if !walker.interaction {
+            return Ok(moving_force_accelerations(
+                self.coefficients,
+                walker.mass,
+                &walker.gravity,
+                &reference,
+                &walker.rows,
+                eta,
+                eta_dot,
+                eta_ddot,
+            ));
+        }
+        let [x, y] = reference.footprint();
+        self.deck.shapes().evaluate(x, y, &mut scratch.samples);
+        walking_accelerations(
+            self.coefficients,
+            walker.mass,
+            &walker.gravity,
+            &reference,
+            &scratch.samples,
+            &walker.rows,
+            eta,
+            eta_dot,
+            eta_ddot,
+        )
+        .ok_or(SimError::SingularAddedMass { time: t })
+    }
+
+    /// The `n_m x n_m` system of every walker and port, solved densely.
+    fn dense(
+        &self,
+        t: f64,
+        eta: &[f64],
+        eta_dot: &[f64],
+        eta_ddot: &mut [f64],
+        scratch: &mut Scratch,
+        mut report: Option<Report<'_>>,
+    ) -> Result<(), SimError> {
+        let n = self.coefficients.len();
+        let Scratch {
+            samples,
+            footprints,
+            reference_accelerations,
+            matrix,
+            rhs,
+        } = scratch;
+        matrix.fill(0.0);
+        for (k, mode) in self.coefficients.iter().enumerate() {
+            rhs[k] = mode.restoring(eta[k], eta_dot[k]);
+            matrix[k * n + k] = 1.0;
+        }
+        let mut implicit = false;
+        let shapes = self.deck.shapes();
+        for (j, walker) in self.walkers.iter().enumerate() {
+            let Some(motion) = &walker.motion else {
+                continue;
+            };
+            let reference = motion.reference(t);
+            let at_footprint = &mut footprints[j * n..(j + 1) * n];
+            let (force_free, carried) = if walker.interaction {
+                let [x, y] = reference.footprint();
+                shapes.evaluate(x, y, at_footprint);
+                let f_r = reference_acceleration(&reference, at_footprint, eta, eta_dot);
+                reference_accelerations[j] = f_r;
+                (f_r, walker.mass)
+            } else {
+                (Vector3::from(reference.acceleration), 0.0)
+            };
+            let load = (walker.gravity - force_free) * walker.mass;
+            add_load(n, &walker.rows, &load, carried, at_footprint, matrix, rhs);
+            implicit |= carried != 0.0;
+            if let Some(report) = report.as_mut() {
+                report.contacts[j] = Contact {
+                    force: load,
+                    com_acceleration: force_free,
+                };
+            }
+        }
+        let tau = t - self.ports.load_time();
+        for (p, effective) in self.ports.effective().iter().enumerate() {
+            let load = &effective.load;
+            if !load.is_active() {
+                continue;
+            }
+            let force = load.force_at(t - effective.force_time);
+            if load.mass != 0.0 {
+                let (x, v, a) = load.footprint_at(tau);
+                shapes.evaluate(x[0], x[1], samples);
+                let convective = convective_acceleration(samples, &v, &a, eta, eta_dot);
+                let inertia = force - convective * load.mass;
+                add_load(
+                    n,
+                    self.ports.rows(p),
+                    &inertia,
+                    load.mass,
+                    samples,
+                    matrix,
+                    rhs,
+                );
+                implicit = true;
+            } else {
+                add_load(n, self.ports.rows(p), &force, 0.0, samples, matrix, rhs);
+            }
+            if let Some(report) = report.as_mut() {
+                report.port_forces[p] = force;
+            }
+        }
+        if implicit {
+            solve_in_place(n, matrix, rhs).ok_or(SimError::SingularAddedMass { time: t })?;
+        }
+        eta_ddot.copy_from_slice(&rhs[..n]);
+        if let Some(report) = report {
+            for (j, walker) in self.walkers.iter().enumerate() {
+                if walker.motion.is_none() || !walker.interaction {
+                    continue;
+                }
+                let at_footprint = &footprints[j * n..(j + 1) * n];
+                let mut a = reference_accelerations[j];
+                for (shape, &eta_ddot_k) in at_footprint.iter().zip(eta_ddot.iter()) {
+                    a += shape.value * eta_ddot_k;
+                }
+                report.contacts[j] = Contact {
+                    force: (walker.gravity - a) * walker.mass,
+                    com_acceleration: a,
+                };
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Adds `B load` to the right and `mass B Phi(at_footprint)` to the left.
+fn add_load(
+    n: usize,
+    rows: &[Vector3<f64>],
+    load: &Vector3<f64>,
+    mass: f64,
+    at_footprint: &[ModeSample],
+    matrix: &mut [f64],
+    rhs: &mut [f64],
+) {
+    for k in 0..n {
+        rhs[k] += rows[k].dot(load);
+        if mass != 0.0 {
+            let weighted = rows[k] * mass;
+            for (l, shape) in at_footprint.iter().enumerate() {
+                matrix[k * n + l] += weighted.dot(&shape.value);
+            }
+        }
+    }
+}

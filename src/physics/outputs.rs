@@ -1,0 +1,123 @@
+//! What the engine reports at the current instant: a walker's outputs
+//! (eqs. 6, 9-11) and the deck's with its ports.
+
+use crate::physics::coupled::{com_position, com_velocity, convective_acceleration};
+use crate::physics::deck::ModeSample;
+use crate::physics::engine::Engine;
+use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
+use crate::physics::simulation::Outputs;
+use nalgebra::Vector3;
+
+/// `(eta, eta')` and `eta''` at the engine's time.
+fn modal_state(engine: &Engine) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let n = engine.deck().mode_count();
+    let mut y = vec![0.0; 2 * n];
+    engine.state_now(&mut y);
+    let eta_dot = y.split_off(n);
+    (y, eta_dot, vec![0.0; n])
+}
+
+/// The outputs of walker `j` at the engine's time.
+pub fn walker_outputs(engine: &Engine, j: usize) -> Outputs {
+    let (eta, eta_dot, mut eta_ddot) = modal_state(engine);
+    let (contacts, _) = engine.contacts_now(&eta, &eta_dot, &mut eta_ddot);
+    let contact = contacts[j];
+    let walker = engine.walker_now(j);
+    let step = walker.current_step();
+    let contact_point = step.stance_foot();
+    let mut outputs = Outputs {
+        contact_point,
+        step_index: step.index,
+        walking: walker.started,
+        ..Outputs::default()
+    };
+    if !walker.started {
+        outputs.com_position = step.reference(step.start_time).position;
+    } else {
+        let shapes = engine.deck().shapes();
+        let reference = step.reference(engine.time());
+        outputs.on_deck = shapes.contains(contact_point[0], contact_point[1]);
+        if outputs.on_deck {
+            outputs.contact_force = contact.force.into();
+        }
+        if engine.walkers()[j].setup.interaction {
+            let [x, y] = reference.footprint();
+            let mut at_footprint = vec![ModeSample::default(); eta.len()];
+            shapes.evaluate(x, y, &mut at_footprint);
+            outputs.com_position = com_position(&reference, &at_footprint, &eta).into();
+            outputs.com_velocity = com_velocity(&reference, &at_footprint, &eta, &eta_dot).into();
+            outputs.com_acceleration = contact.com_acceleration.into();
+        } else {
+            outputs.com_position = reference.position;
+            outputs.com_velocity = reference.velocity;
+            outputs.com_acceleration = reference.acceleration;
+        }
+    }
+    outputs.eta = eta;
+    outputs.eta_dot = eta_dot;
+    outputs.eta_ddot = eta_ddot;
+    outputs
+}
+
+/// The deck's outputs and each port's at the engine's time.
+pub fn deck_outputs(engine: &Engine) -> DeckOutputs {
+    let (eta, eta_dot, mut eta_ddot) = modal_state(engine);
+    let (_, forces) = engine.contacts_now(&eta, &eta_dot, &mut eta_ddot);
+    let n = eta.len();
+    let ports = engine.ports();
+    let tau = engine.time() - ports.load_time();
+    let shapes = engine.deck().shapes();
+    let mut samples = vec![ModeSample::default(); n];
+    let ports = ports
+        .effective()
+        .iter()
+        .map(|e| &e.load)
+        .zip(&forces)
+        .map(|(load, force)| {
+            let (x, v, a) = load.footprint_at(tau);
+            shapes.evaluate(x[0], x[1], &mut samples);
+            let mut displacement = Vector3::zeros();
+            let mut velocity = Vector3::zeros();
+            let mut acceleration = convective_acceleration(&samples, &v, &a, &eta, &eta_dot);
+            for k in 0..n {
+                let phi = samples[k].value;
+                displacement += phi * eta[k];
+                velocity += samples[k].gradient * v * eta[k] + phi * eta_dot[k];
+                acceleration += phi * eta_ddot[k];
+            }
+            let load_force = if load.is_active() {
+                force - acceleration * load.mass
+            } else {
+                Vector3::zeros()
+            };
+            shapes.evaluate(load.point[0], load.point[1], &mut samples);
+            let mut foot = [Vector3::zeros(); 3];
+            for k in 0..n {
+                let phi = samples[k].value;
+                foot[0] += phi * eta[k];
+                foot[1] += phi * eta_dot[k];
+                foot[2] += phi * eta_ddot[k];
+            }
+            PortOutputs {
+                surface: SurfaceMotion {
+                    displacement: displacement.into(),
+                    velocity: velocity.into(),
+                    acceleration: acceleration.into(),
+                },
+                foot: SurfaceMotion {
+                    displacement: foot[0].into(),
+                    velocity: foot[1].into(),
+                    acceleration: foot[2].into(),
+                },
+                load: load_force.into(),
+                footprint: x.into(),
+            }
+        })
+        .collect();
+    DeckOutputs {
+        eta,
+        eta_dot,
+        eta_ddot,
+        ports,
+    }
+}
