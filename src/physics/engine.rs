@@ -19,30 +19,10 @@ use crate::physics::integrator::{Statistics, StepControl, Stepper};
 use crate::physics::loads::{ActiveWalker, Loading, Report, Scratch};
 use crate::physics::ports::{PortLoad, Ports};
 use crate::physics::simulation::SolverOptions;
-use crate::physics::walker::{validate_mass, validate_setup, Walker, WalkerSetup};
+use crate::physics::walker::{validate_mass, Walker, WalkerOnDeck};
 use nalgebra::Vector3;
 
-/// A walker the engine carries: its setup, mass and gait schedule.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct WalkerOnDeck {
-    pub setup: WalkerSetup,
-    pub mass: f64,
-    pub walker: Walker,
-}
-
 impl WalkerOnDeck {
-    /// A walker due to start at `setup.start_time`, after checking every value.
-    pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
-        gait.validate()?;
-        validate_mass(mass)?;
-        validate_setup(&setup)?;
-        Ok(Self {
-            setup,
-            mass,
-            walker: Walker::new(setup.start_position, setup.start_time, gait),
-        })
-    }
-
     fn active(
         &self,
         walker: &Walker,
@@ -155,15 +135,9 @@ impl Engine {
     /// "Inputs that change during a run"); before the start it is the first
     /// step's gait. A value that is not a gait is refused and the old stays.
     pub fn set_gait(&mut self, j: usize, gait: Gait) -> Result<(), ParamError> {
-        gait.validate()?;
-        let walker = &mut self.walkers[j].walker;
-        if self.time >= walker.next_event_time() {
-            // The current instant is a foot change already reported as the
-            // new step: the request is for the step after it.
-            walker.take_next_event();
+        if self.walkers[j].request_gait(self.time, gait)? {
             self.stepper.invalidate_derivative();
         }
-        walker.request_gait(gait);
         Ok(())
     }
 
@@ -240,12 +214,21 @@ impl Engine {
         } else {
             next_break.min(t_end)
         };
-        let active: Vec<ActiveWalker> = self
-            .walkers
-            .iter()
-            .map(|w| w.active(&w.walker, &self.deck, &self.coefficients))
-            .collect();
-        self.active = active;
+        if self.active.len() != self.walkers.len() {
+            self.active = (self.walkers.iter())
+                .map(|w| w.active(&w.walker, &self.deck, &self.coefficients))
+                .collect();
+        }
+        for (active, on_deck) in self.active.iter_mut().zip(&self.walkers) {
+            let samples = self.scratch.samples();
+            active.update(
+                &on_deck.walker,
+                on_deck.mass,
+                &self.deck,
+                &self.coefficients,
+                samples,
+            );
+        }
         let n = self.coefficients.len();
         let loading = Loading {
             deck: &self.deck,

@@ -22,7 +22,7 @@
 use crate::codec::{Reader, Writer};
 use crate::physics::error::{ParamError, StateError};
 use crate::physics::gait::{Gait, Reference, ReferenceRates};
-use crate::physics::walker::{validate_mass, validate_setup, Step, Walker, WalkerSetup};
+use crate::physics::walker::{validate_mass, Step, Walker, WalkerOnDeck, WalkerSetup};
 
 /// The deck's motion under the COM footprint, in the deck frame (m, m/s,
 /// m/s^2): displacement `u(x_s, t)`, and its first and second total time
@@ -85,9 +85,7 @@ pub struct WalkerLoad {
 /// the next foot change.
 #[derive(Clone, Debug)]
 pub struct ExternalWalker {
-    setup: WalkerSetup,
-    mass: f64,
-    walker: Walker,
+    person: WalkerOnDeck,
     time: f64,
 }
 
@@ -97,19 +95,14 @@ const STATE_TAG: &[u8; 8] = b"HSIPED02";
 impl ExternalWalker {
     /// The walker at `t = 0`, due to start at `setup.start_time`.
     pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
-        gait.validate()?;
-        validate_mass(mass)?;
-        validate_setup(&setup)?;
         Ok(Self {
-            setup,
-            mass,
-            walker: Walker::new(setup.start_position, setup.start_time, gait),
+            person: WalkerOnDeck::new(setup, gait, mass)?,
             time: 0.0,
         })
     }
 
     pub fn setup(&self) -> WalkerSetup {
-        self.setup
+        self.person.setup
     }
 
     pub fn time(&self) -> f64 {
@@ -117,29 +110,25 @@ impl ExternalWalker {
     }
 
     pub fn mass(&self) -> f64 {
-        self.mass
+        self.person.mass
     }
 
     /// The gait most recently requested.
     pub fn gait(&self) -> Gait {
-        self.walker.requested_gait()
+        self.person.walker.requested_gait()
     }
 
     /// A new mass acts from the current instant on.
     pub fn set_mass(&mut self, mass: f64) -> Result<(), ParamError> {
         validate_mass(mass)?;
-        self.mass = mass;
+        self.person.mass = mass;
         Ok(())
     }
 
     /// A new gait acts from the next foot change (before the start: it is
     /// the first step's gait). A value that is not a gait is refused.
     pub fn set_gait(&mut self, gait: Gait) -> Result<(), ParamError> {
-        gait.validate()?;
-        if self.time >= self.walker.next_event_time() {
-            self.walker.take_next_event();
-        }
-        self.walker.request_gait(gait);
+        self.person.request_gait(self.time, gait)?;
         Ok(())
     }
 
@@ -148,8 +137,8 @@ impl ExternalWalker {
         if !(t.is_finite() && t >= self.time) {
             return false;
         }
-        while self.walker.next_event_time() < t {
-            self.walker.take_next_event();
+        while self.person.walker.next_event_time() < t {
+            self.person.walker.take_next_event();
         }
         self.time = t;
         true
@@ -157,7 +146,7 @@ impl ExternalWalker {
 
     /// The walker at `time()`: at a foot change, the new step.
     fn walker_now(&self) -> Walker {
-        self.walker.at(self.time)
+        self.person.walker.at(self.time)
     }
 
     /// The step under way at `time()`.
@@ -186,8 +175,8 @@ impl ExternalWalker {
         let (force, rates) = self.rigid_load(&next, next.start_time);
         out.next_rigid_force = force;
         out.next_rigid_force_rates = rates;
-        out.next_load_mass = if self.setup.interaction {
-            self.mass
+        out.next_load_mass = if self.person.setup.interaction {
+            self.person.mass
         } else {
             0.0
         };
@@ -200,8 +189,8 @@ impl ExternalWalker {
         let motion = step.motion();
         let reference: Reference = motion.reference(self.time);
         let rates: ReferenceRates = motion.reference_rates(self.time);
-        let m = self.mass;
-        let gravity = [0.0, 0.0, -self.setup.gravity];
+        let m = self.person.mass;
+        let gravity = [0.0, 0.0, -self.person.setup.gravity];
         (out.rigid_force, out.rigid_force_rates) = self.rigid_load(&step, self.time);
         out.footprint = reference.footprint();
         out.footprint_rates = [
@@ -210,7 +199,7 @@ impl ExternalWalker {
             [rates.jerk[0], rates.jerk[1]],
             [rates.snap[0], rates.snap[1]],
         ];
-        if self.setup.interaction {
+        if self.person.setup.interaction {
             out.load_mass = m;
             #[allow(clippy::needless_range_loop)]
             for c in 0..3 {
@@ -233,8 +222,8 @@ impl ExternalWalker {
         let motion = step.motion();
         let reference = motion.reference(t);
         let rates = motion.reference_rates(t);
-        let m = self.mass;
-        let gravity = [0.0, 0.0, -self.setup.gravity];
+        let m = self.person.mass;
+        let gravity = [0.0, 0.0, -self.person.setup.gravity];
         let mut force = [0.0; 3];
         let mut derivatives = [[0.0; 3]; 2];
         for c in 0..3 {
@@ -249,9 +238,9 @@ impl ExternalWalker {
     pub fn write_state(&self, out: &mut Vec<u8>) {
         let mut w = Writer::append_to(out);
         w.raw(STATE_TAG);
-        w.f64(self.mass);
+        w.f64(self.person.mass);
         w.f64(self.time);
-        self.walker.write(&mut w);
+        self.person.walker.write(&mut w);
         *out = w.into_bytes();
     }
 
@@ -264,7 +253,7 @@ impl ExternalWalker {
         }
         let mass = r.f64("walker mass")?;
         let time = r.f64("time")?;
-        let walker = self.walker.read(&mut r, time)?;
+        let walker = self.person.walker.read(&mut r, time)?;
         r.finish()?;
         if validate_mass(mass).is_err() {
             return Err(StateError::Invalid("walker mass"));
@@ -272,9 +261,9 @@ impl ExternalWalker {
         if !time.is_finite() || time < 0.0 {
             return Err(StateError::Invalid("time"));
         }
-        self.mass = mass;
+        self.person.mass = mass;
         self.time = time;
-        self.walker = walker;
+        self.person.walker = walker;
         Ok(())
     }
 }

@@ -44,21 +44,37 @@ impl ActiveWalker {
         deck: &ModalDeck,
         coefficients: &[ModeCoefficients],
     ) -> Self {
-        let n = coefficients.len();
-        let mut rows = vec![Vector3::zeros(); n];
-        let step = walker.started.then(|| walker.current_step());
-        if let Some(step) = &step {
-            let [x, y] = step.stance_foot();
-            let mut at_foot = vec![ModeSample::default(); n];
-            deck.shapes().evaluate(x, y, &mut at_foot);
-            influence(coefficients, &at_foot, &mut rows);
-        }
-        Self {
-            motion: step.map(|step| step.motion()),
+        let mut active = Self {
+            motion: None,
             mass,
             interaction: setup.interaction,
             gravity: Vector3::new(0.0, 0.0, -setup.gravity),
-            rows,
+            rows: vec![Vector3::zeros(); coefficients.len()],
+        };
+        let mut at_foot = vec![ModeSample::default(); coefficients.len()];
+        active.update(walker, mass, deck, coefficients, &mut at_foot);
+        active
+    }
+
+    /// The share of the same walker in its current step, with `mass`;
+    /// `at_foot` is work space of one sample per mode.
+    pub fn update(
+        &mut self,
+        walker: &Walker,
+        mass: f64,
+        deck: &ModalDeck,
+        coefficients: &[ModeCoefficients],
+        at_foot: &mut [ModeSample],
+    ) {
+        self.mass = mass;
+        self.motion = None;
+        self.rows.fill(Vector3::zeros());
+        if walker.started {
+            let step = walker.current_step();
+            let [x, y] = step.stance_foot();
+            deck.shapes().evaluate(x, y, at_foot);
+            influence(coefficients, at_foot, &mut self.rows);
+            self.motion = Some(step.motion());
         }
     }
 }
@@ -76,6 +92,11 @@ pub struct Scratch {
 }
 
 impl Scratch {
+    /// One sample per mode, to work in.
+    pub fn samples(&mut self) -> &mut [ModeSample] {
+        &mut self.samples
+    }
+
     pub fn new(modes: usize, walkers: usize) -> Self {
         Self {
             samples: vec![ModeSample::default(); modes],

@@ -18,12 +18,13 @@
 //! `B_j = diag(1/M_k) Phi(r_j)^T` and `q = -2 Z Omega eta' - Omega^2 eta`.
 
 use crate::physics::deck::ModalDeck;
-use crate::physics::engine::{Engine, WalkerOnDeck};
+use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
 use crate::physics::outputs::{deck_outputs, walker_outputs};
 pub use crate::physics::ports::{DeckOutputs, PortLoad, PortOutputs, SurfaceMotion};
 use crate::physics::simulation::{Outputs, SolverOptions, Statistics};
+use crate::physics::walker::WalkerOnDeck;
 use crate::physics::walker::WalkerSetup;
 
 /// Leading bytes of a serialized state.

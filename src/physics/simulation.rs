@@ -3,12 +3,13 @@
 //! internal walker and no ports. The FMI layer is a shell around this type.
 
 use crate::physics::deck::ModalDeck;
-use crate::physics::engine::{Engine, WalkerOnDeck};
+use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
 pub use crate::physics::integrator::Statistics;
 use crate::physics::outputs::walker_outputs;
 use crate::physics::walker::Step;
+use crate::physics::walker::WalkerOnDeck;
 pub use crate::physics::walker::WalkerSetup;
 
 /// Integrator settings.

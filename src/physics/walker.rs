@@ -268,6 +268,43 @@ impl Walker {
     }
 }
 
+/// A walker: its setup, mass and gait schedule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkerOnDeck {
+    pub setup: WalkerSetup,
+    pub mass: f64,
+    pub walker: Walker,
+}
+
+impl WalkerOnDeck {
+    /// A walker due to start at `setup.start_time`, after checking every value.
+    pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
+        gait.validate()?;
+        validate_mass(mass)?;
+        validate_setup(&setup)?;
+        Ok(Self {
+            setup,
+            mass,
+            walker: Walker::new(setup.start_position, setup.start_time, gait),
+        })
+    }
+
+    /// A new gait from the next foot change after `time` (before the start:
+    /// the first step's gait); true if the foot change at `time` itself was
+    /// taken on the way. A value that is not a gait is refused.
+    pub fn request_gait(&mut self, time: f64, gait: Gait) -> Result<bool, ParamError> {
+        gait.validate()?;
+        // At a foot change already reported as the new step, the request is
+        // for the step after it.
+        let at_event = time >= self.walker.next_event_time();
+        if at_event {
+            self.walker.take_next_event();
+        }
+        self.walker.request_gait(gait);
+        Ok(at_event)
+    }
+}
+
 fn read_gait(r: &mut Reader<'_>) -> Result<Gait, StateError> {
     let mut values = [0.0; 8];
     r.f64s_into(&mut values, "gait")?;
