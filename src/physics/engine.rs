@@ -15,7 +15,9 @@ use crate::physics::coupled::{Contact, ModeCoefficients};
 use crate::physics::deck::ModalDeck;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
-use crate::physics::integrator::{Statistics, StepControl, Stepper};
+use crate::physics::integrator::{
+    accepted, attempt_step, Stages, Statistics, StepControl, Stepper,
+};
 use crate::physics::loads::{ActiveWalker, Loading, Report, Scratch};
 use crate::physics::ports::{PortLoad, Ports};
 use crate::physics::simulation::SolverOptions;
@@ -31,6 +33,15 @@ impl WalkerOnDeck {
     ) -> ActiveWalker {
         ActiveWalker::new(walker, self.mass, &self.setup, deck, modes)
     }
+}
+
+/// The engine's state at one instant, as its outputs see it: `(eta, eta')`
+/// and every walker's schedule as it stands then.
+#[derive(Clone, Debug)]
+pub struct Instant {
+    pub time: f64,
+    pub y: Vec<f64>,
+    pub walkers: Vec<Walker>,
 }
 
 /// The deck with its walkers and ports (see the module documentation).
@@ -256,22 +267,30 @@ impl Engine {
         Ok(())
     }
 
-    /// `(eta, eta')` at `time()`.
-    pub fn state_now(&self, y: &mut [f64]) {
-        self.stepper.state_at(self.time, y);
+    /// The state at `time()` as the outputs see it.
+    pub fn instant(&self) -> Instant {
+        let mut y = vec![0.0; 2 * self.coefficients.len()];
+        self.stepper.state_at(self.time, &mut y);
+        Instant {
+            time: self.time,
+            y,
+            walkers: (0..self.walkers.len())
+                .map(|j| self.walker_now(j))
+                .collect(),
+        }
     }
 
-    /// `eta''` at `time()` with every walker as it stands then, and (if
-    /// asked) each walker's contact and each port's extrapolated force.
-    pub fn accelerations_now(
+    /// `eta''` at `instant` and (if asked) each walker's contact and each
+    /// port's extrapolated force, with the walkers' schedules of `instant`.
+    fn accelerations_at(
         &self,
-        eta: &[f64],
-        eta_dot: &[f64],
+        instant: &Instant,
         eta_ddot: &mut [f64],
         report: Option<Report<'_>>,
     ) -> Result<(), SimError> {
-        let active: Vec<ActiveWalker> = (0..self.walkers.len())
-            .map(|j| self.walkers[j].active(&self.walker_now(j), &self.deck, &self.coefficients))
+        let n = self.coefficients.len();
+        let active: Vec<ActiveWalker> = (self.walkers.iter().zip(&instant.walkers))
+            .map(|(on_deck, walker)| on_deck.active(walker, &self.deck, &self.coefficients))
             .collect();
         let loading = Loading {
             deck: &self.deck,
@@ -281,17 +300,14 @@ impl Engine {
             push_through: self.push_through,
         };
         let mut scratch = self.scratch.clone();
-        loading.accelerations(self.time, eta, eta_dot, eta_ddot, &mut scratch, report)
+        let (eta, eta_dot) = instant.y.split_at(n);
+        loading.accelerations(instant.time, eta, eta_dot, eta_ddot, &mut scratch, report)
     }
 
-    /// Every walker's contact (NaN if the system is singular) and every
-    /// port's force, with `eta''`, at `time()`.
-    pub fn contacts_now(
-        &self,
-        eta: &[f64],
-        eta_dot: &[f64],
-        eta_ddot: &mut [f64],
-    ) -> (Vec<Contact>, Vec<Vector3<f64>>) {
+    /// `eta''`, every walker's contact and every port's force at `instant`
+    /// (NaN where the system is singular).
+    pub fn contacts_at(&self, instant: &Instant) -> (Vec<f64>, Vec<Contact>, Vec<Vector3<f64>>) {
+        let mut eta_ddot = vec![0.0; self.coefficients.len()];
         let mut contacts = vec![Contact::default(); self.walkers.len()];
         let mut port_forces = vec![Vector3::zeros(); self.ports.len()];
         let report = Report {
@@ -299,7 +315,7 @@ impl Engine {
             port_forces: &mut port_forces,
         };
         if self
-            .accelerations_now(eta, eta_dot, eta_ddot, Some(report))
+            .accelerations_at(instant, &mut eta_ddot, Some(report))
             .is_err()
         {
             eta_ddot.fill(f64::NAN);
@@ -308,7 +324,52 @@ impl Engine {
                 com_acceleration: Vector3::repeat(f64::NAN),
             });
         }
-        (contacts, port_forces)
+        (eta_ddot, contacts, port_forces)
+    }
+
+    /// The local exact trajectory through `instant`, `offset` seconds on
+    /// (or back, if negative), with every schedule, mass and load of
+    /// `instant`'s phase: one fixed Dormand-Prince step, whose local error
+    /// `O(offset^6)` is far below rounding for the tiny offsets this serves.
+    pub fn along_trajectory(&self, instant: &Instant, offset: f64) -> Result<Instant, SimError> {
+        let n = self.coefficients.len();
+        let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
+            let at = Instant {
+                time: t,
+                y: y.to_vec(),
+                walkers: instant.walkers.clone(),
+            };
+            dy[..n].copy_from_slice(&y[n..]);
+            self.accelerations_at(&at, &mut dy[n..], None)
+        };
+        let mut first = vec![0.0; 2 * n];
+        rhs(instant.time, &instant.y, &mut first)?;
+        let mut stages = Stages::new(2 * n);
+        attempt_step(
+            &mut rhs,
+            instant.time,
+            &instant.y,
+            &first,
+            offset,
+            &mut stages,
+            |_, _, _| 1.0,
+        )?;
+        Ok(Instant {
+            time: instant.time + offset,
+            y: accepted(&stages).0.to_vec(),
+            walkers: instant.walkers.clone(),
+        })
+    }
+
+    /// The shortest time scale of the motion (s): `1 / omega` of the
+    /// fastest mode and `1 / (2 f)` of every walker's gait (eq. 5 sways
+    /// twice per step).
+    pub fn time_scale(&self) -> f64 {
+        self.walkers
+            .iter()
+            .flat_map(|w| [w.walker.segment.gait, w.walker.requested_gait()])
+            .map(|gait| 0.5 / gait.frequency())
+            .fold(1.0 / self.deck.highest_angular_frequency(), f64::min)
     }
 
     /// Appends the complete dynamic state (everything but deck and

@@ -11,6 +11,7 @@
 
 pub mod coupled;
 pub mod deck;
+pub mod derivatives;
 pub mod engine;
 pub mod error;
 pub mod external;

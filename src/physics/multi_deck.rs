@@ -18,6 +18,7 @@
 //! `B_j = diag(1/M_k) Phi(r_j)^T` and `q = -2 Z Omega eta' - Omega^2 eta`.
 
 use crate::physics::deck::ModalDeck;
+use crate::physics::derivatives::{differentiate, exact_deck_derivatives};
 use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
@@ -112,12 +113,25 @@ impl MultiWalkerDeck {
 
     /// The outputs at `time()`.
     pub fn outputs(&self) -> DeckOutputs {
-        deck_outputs(&self.engine)
+        deck_outputs(&self.engine, &self.engine.instant())
     }
 
     /// The outputs of internal walker `j` at `time()`.
     pub fn walker_outputs(&self, j: usize) -> Outputs {
-        walker_outputs(&self.engine, j)
+        walker_outputs(&self.engine, &self.engine.instant(), j)
+    }
+
+    /// First and second time derivatives of every `f64` field of
+    /// [`DeckOutputs`] at `time()`, within the phase that starts there, with
+    /// the port loads extrapolated as the deck does; exact where the outputs
+    /// hold them, otherwise as accurate as
+    /// [`crate::physics::Simulation::output_derivatives`].
+    pub fn output_derivatives(&self) -> [DeckOutputs; 2] {
+        let outputs = self.outputs();
+        let mut derivatives =
+            differentiate(&self.engine, |instant| deck_outputs(&self.engine, instant));
+        exact_deck_derivatives(&outputs, &mut derivatives);
+        derivatives
     }
 
     /// Appends the dynamic state to `out`, bit-exact.

@@ -3,26 +3,18 @@
 
 use crate::physics::coupled::{com_position, com_velocity, convective_acceleration};
 use crate::physics::deck::ModeSample;
-use crate::physics::engine::Engine;
+use crate::physics::engine::{Engine, Instant};
 use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
 use crate::physics::simulation::Outputs;
 use nalgebra::Vector3;
 
-/// `(eta, eta')` and `eta''` at the engine's time.
-fn modal_state(engine: &Engine) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let n = engine.deck().mode_count();
-    let mut y = vec![0.0; 2 * n];
-    engine.state_now(&mut y);
-    let eta_dot = y.split_off(n);
-    (y, eta_dot, vec![0.0; n])
-}
-
-/// The outputs of walker `j` at the engine's time.
-pub fn walker_outputs(engine: &Engine, j: usize) -> Outputs {
-    let (eta, eta_dot, mut eta_ddot) = modal_state(engine);
-    let (contacts, _) = engine.contacts_now(&eta, &eta_dot, &mut eta_ddot);
+/// The outputs of walker `j` at `instant`.
+pub fn walker_outputs(engine: &Engine, instant: &Instant, j: usize) -> Outputs {
+    let (eta_ddot, contacts, _) = engine.contacts_at(instant);
+    let (eta, eta_dot) = instant.y.split_at(eta_ddot.len());
+    let (eta, eta_dot) = (eta.to_vec(), eta_dot.to_vec());
     let contact = contacts[j];
-    let walker = engine.walker_now(j);
+    let walker = instant.walkers[j];
     let step = walker.current_step();
     let contact_point = step.stance_foot();
     let mut outputs = Outputs {
@@ -35,7 +27,7 @@ pub fn walker_outputs(engine: &Engine, j: usize) -> Outputs {
         outputs.com_position = step.reference(step.start_time).position;
     } else {
         let shapes = engine.deck().shapes();
-        let reference = step.reference(engine.time());
+        let reference = step.reference(instant.time);
         outputs.on_deck = shapes.contains(contact_point[0], contact_point[1]);
         if outputs.on_deck {
             outputs.contact_force = contact.force.into();
@@ -59,13 +51,14 @@ pub fn walker_outputs(engine: &Engine, j: usize) -> Outputs {
     outputs
 }
 
-/// The deck's outputs and each port's at the engine's time.
-pub fn deck_outputs(engine: &Engine) -> DeckOutputs {
-    let (eta, eta_dot, mut eta_ddot) = modal_state(engine);
-    let (_, forces) = engine.contacts_now(&eta, &eta_dot, &mut eta_ddot);
-    let n = eta.len();
+/// The deck's outputs and each port's at `instant`.
+pub fn deck_outputs(engine: &Engine, instant: &Instant) -> DeckOutputs {
+    let (eta_ddot, _, forces) = engine.contacts_at(instant);
+    let n = eta_ddot.len();
+    let (eta, eta_dot) = instant.y.split_at(n);
+    let (eta, eta_dot) = (eta.to_vec(), eta_dot.to_vec());
     let ports = engine.ports();
-    let tau = engine.time() - ports.load_time();
+    let tau = instant.time - ports.load_time();
     let shapes = engine.deck().shapes();
     let mut samples = vec![ModeSample::default(); n];
     let ports = ports

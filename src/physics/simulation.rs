@@ -3,6 +3,7 @@
 //! internal walker and no ports. The FMI layer is a shell around this type.
 
 use crate::physics::deck::ModalDeck;
+use crate::physics::derivatives::{differentiate, exact_walker_derivatives};
 use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
@@ -157,7 +158,23 @@ impl Simulation {
 
     /// The outputs at `time()`.
     pub fn outputs(&self) -> Outputs {
-        walker_outputs(&self.engine, 0)
+        walker_outputs(&self.engine, &self.engine.instant(), 0)
+    }
+
+    /// First and second time derivatives of every `f64` field of
+    /// [`Outputs`] at `time()`, within the phase that starts at `time()`
+    /// (right-sided at a foot change or other break); discrete fields are
+    /// copied. Exact where the outputs hold them, otherwise central
+    /// differences along the exact local trajectory, accurate to about
+    /// `1e-9` (first) and `1e-7` (second) relative to the output's scale
+    /// over the motion's time scale; see [`crate::physics::derivatives`].
+    pub fn output_derivatives(&self) -> [Outputs; 2] {
+        let outputs = self.outputs();
+        let mut derivatives = differentiate(&self.engine, |instant| {
+            walker_outputs(&self.engine, instant, 0)
+        });
+        exact_walker_derivatives(&outputs, &mut derivatives);
+        derivatives
     }
 
     /// Appends the complete dynamic state (everything but deck, setup and
