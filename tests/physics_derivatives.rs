@@ -2,7 +2,11 @@
 //! against the exact rates the model has, and against finite differences of
 //! a finely sampled tight-tolerance run.
 
+// The stencils are written index by index.
+#![allow(clippy::needless_range_loop)]
+
 use hsi_walker::physics::derivatives::differentiate;
+use hsi_walker::physics::external::{DeckMotion, ExternalWalker, WalkerLoad};
 use hsi_walker::physics::multi_deck::{MultiWalkerDeck, PortLoad};
 use hsi_walker::physics::outputs::walker_outputs;
 use hsi_walker::physics::{BeamDeck, Gait, Outputs, Simulation, SolverOptions, WalkerSetup};
@@ -236,4 +240,76 @@ fn deck_derivatives_follow_the_extrapolated_loads() {
         first.ports[0].surface.displacement,
         out.ports[0].surface.velocity
     );
+}
+
+/// A deck motion known in closed form: `u_c(t) = A_c sin(w t + p_c)`.
+fn deck_motion(t: f64) -> (DeckMotion, [[f64; 3]; 2]) {
+    let amplitude = [0.001, 0.004, -0.012];
+    let phase = [0.3, 1.1, -0.4];
+    let w = 4.4;
+    let at = |order: i32| -> [f64; 3] {
+        std::array::from_fn(|c| {
+            let angle = w * t + phase[c] + f64::from(order) * std::f64::consts::FRAC_PI_2;
+            amplitude[c] * w.powi(order) * angle.sin()
+        })
+    };
+    let motion = DeckMotion {
+        displacement: at(0),
+        velocity: at(1),
+        acceleration: at(2),
+    };
+    (motion, [at(3), at(4)])
+}
+
+#[test]
+fn pedestrian_derivatives_match_differences_of_its_outputs() {
+    type LoadField = fn(&WalkerLoad) -> Vec<f64>;
+    let fields: [(&str, LoadField); 8] = [
+        ("contact_force", |o| o.contact_force.to_vec()),
+        ("rigid_force", |o| o.rigid_force.to_vec()),
+        ("rigid_force_rates", |o| o.rigid_force_rates.concat()),
+        ("footprint", |o| o.footprint.to_vec()),
+        ("footprint_rates", |o| o.footprint_rates.concat()),
+        ("com_position", |o| o.com_position.to_vec()),
+        ("com_velocity", |o| o.com_velocity.to_vec()),
+        ("com_acceleration", |o| o.com_acceleration.to_vec()),
+    ];
+    for interaction in [true, false] {
+        let setup = WalkerSetup {
+            interaction,
+            ..WalkerSetup::default()
+        };
+        let mut walker = ExternalWalker::new(setup, Gait::PAPER_SLOW, 80.0).unwrap();
+        let t = 4.31;
+        assert!(walker.advance_to(t));
+        let (motion, rates) = deck_motion(t);
+        let [first, second] = walker.output_derivatives(&motion, &rates);
+        let d = 2e-3;
+        let samples: Vec<WalkerLoad> = (0..5)
+            .map(|k| {
+                let s = t + (k as f64 - 2.0) * d;
+                let mut at = ExternalWalker::new(setup, Gait::PAPER_SLOW, 80.0).unwrap();
+                assert!(at.advance_to(s));
+                assert_eq!(at.active_step(), walker.active_step(), "one step");
+                at.outputs(&deck_motion(s).0)
+            })
+            .collect();
+        for (name, field) in fields {
+            let v: Vec<Vec<f64>> = samples.iter().map(field).collect();
+            for i in 0..v[0].len() {
+                let fd1 = (v[0][i] - 8.0 * v[1][i] + 8.0 * v[3][i] - v[4][i]) / (12.0 * d);
+                let fd2 = (-v[0][i] + 16.0 * v[1][i] - 30.0 * v[2][i] + 16.0 * v[3][i] - v[4][i])
+                    / (12.0 * d * d);
+                let (a, b) = (field(&first)[i], field(&second)[i]);
+                assert!(
+                    (a - fd1).abs() < 1e-5 * (1.0 + fd1.abs()),
+                    "{interaction} {name}[{i}]': {a} vs {fd1}"
+                );
+                assert!(
+                    (b - fd2).abs() < 1e-3 * (1.0 + fd2.abs()),
+                    "{interaction} {name}[{i}]'': {b} vs {fd2}"
+                );
+            }
+        }
+    }
 }

@@ -119,10 +119,18 @@ fn differences<T: Continuous>(
     centre: &T,
     outputs: &impl Fn(&Instant) -> T,
 ) -> Result<[T; 2], SimError> {
-    let scale = engine.time_scale();
-    let at = |offset: f64| -> Result<T, SimError> {
+    central_differences(centre, engine.time_scale(), &|offset| {
         Ok(outputs(&engine.along_trajectory(now, offset)?))
-    };
+    })
+}
+
+/// First and second central differences of `at(offset)` about `centre`
+/// (`at(0)`), at the offsets of the module docs for the time scale `scale`.
+pub fn central_differences<T: Continuous, E>(
+    centre: &T,
+    scale: f64,
+    at: &dyn Fn(f64) -> Result<T, E>,
+) -> Result<[T; 2], E> {
     let h1 = FIRST_OFFSET * scale;
     let first = T::combine(&at(h1)?, &at(-h1)?, centre, &|p, m, _| (p - m) / (2.0 * h1));
     let h2 = SECOND_OFFSET * scale;

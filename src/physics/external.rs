@@ -20,9 +20,11 @@
 //! [`crate::physics::multi_deck`].
 
 use crate::codec::{Reader, Writer};
+use crate::physics::derivatives::{central_differences, Continuous};
 use crate::physics::error::{ParamError, StateError};
 use crate::physics::gait::{Gait, Reference, ReferenceRates};
 use crate::physics::walker::{validate_mass, Step, Walker, WalkerOnDeck, WalkerSetup};
+use std::convert::Infallible;
 
 /// The deck's motion under the COM footprint, in the deck frame (m, m/s,
 /// m/s^2): displacement `u(x_s, t)`, and its first and second total time
@@ -161,7 +163,81 @@ impl ExternalWalker {
 
     /// The outputs at `time()` for the deck motion `deck` under the footprint.
     pub fn outputs(&self, deck: &DeckMotion) -> WalkerLoad {
+        self.outputs_of(self.walker_now(), self.time, deck)
+    }
+
+    /// First and second time derivatives of every `f64` field of
+    /// [`WalkerLoad`] at `time()`, within the step that starts at `time()`
+    /// (right-sided at a foot change), for the deck motion `deck` under the
+    /// footprint and `deck_rates`, its third and fourth total time
+    /// derivatives along the footprint (m/s^3, m/s^4; zero if unknown). The
+    /// announced next load, the stance foot and the carried mass are
+    /// constant within a step (derivatives zero). Exact from eqs. (6)-(11)
+    /// and the chain rule of eqs. (17)-(19), except the rates of
+    /// `rigid_force_rates` and `footprint_rates` that need the fifth or
+    /// sixth derivative of `x_r`: central differences of the analytic
+    /// trajectory, accurate as in [`crate::physics::derivatives`].
+    pub fn output_derivatives(
+        &self,
+        deck: &DeckMotion,
+        deck_rates: &[[f64; 3]; 2],
+    ) -> [WalkerLoad; 2] {
         let walker = self.walker_now();
+        let now = self.outputs_of(walker, self.time, deck);
+        if !walker.started {
+            let zero = WalkerLoad {
+                step_index: now.step_index,
+                ..WalkerLoad::default()
+            };
+            return [zero, zero];
+        }
+        let still = DeckMotion::default();
+        let scale = 0.5 / walker.current_step().gait.frequency();
+        let reference_only =
+            |offset: f64| Ok::<_, Infallible>(self.outputs_of(walker, self.time + offset, &still));
+        let Ok(mut derivatives) = central_differences(&now, scale, &reference_only);
+        let [first, second] = &mut derivatives;
+        for d in [&mut *first, &mut *second] {
+            d.contact_point = [0.0; 2];
+            d.load_mass = 0.0;
+            d.next_time = 0.0;
+            d.next_point = [0.0; 2];
+            d.next_rigid_force = [0.0; 3];
+            d.next_rigid_force_rates = [[0.0; 3]; 2];
+            d.next_load_mass = 0.0;
+        }
+        let rates = walker.current_step().motion().reference_rates(self.time);
+        let [deck_jerk, deck_snap] = if self.person.setup.interaction {
+            *deck_rates
+        } else {
+            [[0.0; 3]; 2]
+        };
+        let m = self.person.mass;
+        first.rigid_force = now.rigid_force_rates[0];
+        second.rigid_force = now.rigid_force_rates[1];
+        first.rigid_force_rates[0] = now.rigid_force_rates[1];
+        first.footprint = now.footprint_rates[0];
+        second.footprint = now.footprint_rates[1];
+        first.footprint_rates[..3].copy_from_slice(&now.footprint_rates[1..]);
+        second.footprint_rates[..2].copy_from_slice(&now.footprint_rates[2..]);
+        first.com_position = now.com_velocity;
+        second.com_position = now.com_acceleration;
+        first.com_velocity = now.com_acceleration;
+        for c in 0..3 {
+            let jerk = rates.jerk[c] + deck_jerk[c];
+            let snap = rates.snap[c] + deck_snap[c];
+            second.com_velocity[c] = jerk;
+            first.com_acceleration[c] = jerk;
+            second.com_acceleration[c] = snap;
+            first.contact_force[c] = -m * jerk;
+            second.contact_force[c] = -m * snap;
+        }
+        derivatives
+    }
+
+    /// The outputs of `walker` at `time` (in the step under way, however far
+    /// `time` lies) for the deck motion `deck`.
+    fn outputs_of(&self, walker: Walker, time: f64, deck: &DeckMotion) -> WalkerLoad {
         let step = walker.current_step();
         let mut out = WalkerLoad {
             contact_point: step.stance_foot(),
@@ -187,11 +263,11 @@ impl ExternalWalker {
             return out;
         }
         let motion = step.motion();
-        let reference: Reference = motion.reference(self.time);
-        let rates: ReferenceRates = motion.reference_rates(self.time);
+        let reference: Reference = motion.reference(time);
+        let rates: ReferenceRates = motion.reference_rates(time);
         let m = self.person.mass;
         let gravity = [0.0, 0.0, -self.person.setup.gravity];
-        (out.rigid_force, out.rigid_force_rates) = self.rigid_load(&step, self.time);
+        (out.rigid_force, out.rigid_force_rates) = self.rigid_load(&step, time);
         out.footprint = reference.footprint();
         out.footprint_rates = [
             reference.footprint_velocity(),
@@ -265,6 +341,61 @@ impl ExternalWalker {
         self.time = time;
         self.person.walker = walker;
         Ok(())
+    }
+}
+
+impl Continuous for WalkerLoad {
+    fn combine(a: &Self, b: &Self, c: &Self, f: &dyn Fn(f64, f64, f64) -> f64) -> Self {
+        let three = |x: &[f64; 3], y: &[f64; 3], z: &[f64; 3]| -> [f64; 3] {
+            std::array::from_fn(|i| f(x[i], y[i], z[i]))
+        };
+        let two = |x: &[f64; 2], y: &[f64; 2], z: &[f64; 2]| -> [f64; 2] {
+            std::array::from_fn(|i| f(x[i], y[i], z[i]))
+        };
+        WalkerLoad {
+            contact_force: three(&a.contact_force, &b.contact_force, &c.contact_force),
+            contact_point: two(&a.contact_point, &b.contact_point, &c.contact_point),
+            rigid_force: three(&a.rigid_force, &b.rigid_force, &c.rigid_force),
+            rigid_force_rates: std::array::from_fn(|k| {
+                three(
+                    &a.rigid_force_rates[k],
+                    &b.rigid_force_rates[k],
+                    &c.rigid_force_rates[k],
+                )
+            }),
+            load_mass: f(a.load_mass, b.load_mass, c.load_mass),
+            footprint: two(&a.footprint, &b.footprint, &c.footprint),
+            footprint_rates: std::array::from_fn(|k| {
+                two(
+                    &a.footprint_rates[k],
+                    &b.footprint_rates[k],
+                    &c.footprint_rates[k],
+                )
+            }),
+            com_position: three(&a.com_position, &b.com_position, &c.com_position),
+            com_velocity: three(&a.com_velocity, &b.com_velocity, &c.com_velocity),
+            com_acceleration: three(
+                &a.com_acceleration,
+                &b.com_acceleration,
+                &c.com_acceleration,
+            ),
+            next_time: f(a.next_time, b.next_time, c.next_time),
+            next_point: two(&a.next_point, &b.next_point, &c.next_point),
+            next_rigid_force: three(
+                &a.next_rigid_force,
+                &b.next_rigid_force,
+                &c.next_rigid_force,
+            ),
+            next_rigid_force_rates: std::array::from_fn(|k| {
+                three(
+                    &a.next_rigid_force_rates[k],
+                    &b.next_rigid_force_rates[k],
+                    &c.next_rigid_force_rates[k],
+                )
+            }),
+            next_load_mass: f(a.next_load_mass, b.next_load_mass, c.next_load_mass),
+            ..*c
+        }
     }
 }
 
