@@ -18,6 +18,7 @@
 
 use crate::physics::engine::{Engine, Instant};
 use crate::physics::error::SimError;
+use crate::physics::outputs::{deck_outputs, walker_outputs};
 use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
 use crate::physics::simulation::Outputs;
 
@@ -140,9 +141,26 @@ pub fn central_differences<T: Continuous, E>(
     Ok([first, second])
 }
 
+/// The derivatives of walker `j`'s outputs at the engine's time.
+pub fn walker_derivatives(engine: &Engine, j: usize) -> [Outputs; 2] {
+    let mut derivatives = differentiate(engine, |instant| walker_outputs(engine, instant, j));
+    exact_walker_derivatives(
+        &walker_outputs(engine, &engine.instant(), j),
+        &mut derivatives,
+    );
+    derivatives
+}
+
+/// The derivatives of the deck's outputs at the engine's time.
+pub fn deck_derivatives(engine: &Engine) -> [DeckOutputs; 2] {
+    let mut derivatives = differentiate(engine, |instant| deck_outputs(engine, instant));
+    exact_deck_derivatives(&deck_outputs(engine, &engine.instant()), &mut derivatives);
+    derivatives
+}
+
 /// Replaces the numerical derivatives by the exact ones the walker's
 /// outputs carry.
-pub fn exact_walker_derivatives(outputs: &Outputs, derivatives: &mut [Outputs; 2]) {
+fn exact_walker_derivatives(outputs: &Outputs, derivatives: &mut [Outputs; 2]) {
     let [first, second] = derivatives;
     first.eta.clone_from(&outputs.eta_dot);
     second.eta.clone_from(&outputs.eta_ddot);
@@ -156,7 +174,7 @@ pub fn exact_walker_derivatives(outputs: &Outputs, derivatives: &mut [Outputs; 2
 }
 
 /// The same for the deck's outputs.
-pub fn exact_deck_derivatives(outputs: &DeckOutputs, derivatives: &mut [DeckOutputs; 2]) {
+fn exact_deck_derivatives(outputs: &DeckOutputs, derivatives: &mut [DeckOutputs; 2]) {
     let [first, second] = derivatives;
     first.eta.clone_from(&outputs.eta_dot);
     second.eta.clone_from(&outputs.eta_ddot);

@@ -123,10 +123,6 @@ impl Engine {
         &self.ports
     }
 
-    pub fn mode_coefficients(&self) -> &[ModeCoefficients] {
-        &self.coefficients
-    }
-
     /// Walker `j` as it stands at `time()`: at a foot change the new step.
     pub fn walker_now(&self, j: usize) -> Walker {
         self.walkers[j].walker.at(self.time)
@@ -386,6 +382,13 @@ impl Engine {
         w.f64(self.time);
         self.stepper.write(&mut w);
         *out = w.into_bytes();
+    }
+
+    /// The dynamic state as bytes (see [`Engine::write_state`]).
+    pub fn state_bytes(&self, tag: &[u8; 8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        self.write_state(tag, &mut out);
+        out
     }
 
     /// Restores a state written by [`Engine::write_state`] with the same

@@ -18,7 +18,7 @@
 //! `B_j = diag(1/M_k) Phi(r_j)^T` and `q = -2 Z Omega eta' - Omega^2 eta`.
 
 use crate::physics::deck::ModalDeck;
-use crate::physics::derivatives::{differentiate, exact_deck_derivatives};
+use crate::physics::derivatives::deck_derivatives;
 use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
@@ -127,11 +127,7 @@ impl MultiWalkerDeck {
     /// hold them, otherwise as accurate as
     /// [`crate::physics::Simulation::output_derivatives`].
     pub fn output_derivatives(&self) -> [DeckOutputs; 2] {
-        let outputs = self.outputs();
-        let mut derivatives =
-            differentiate(&self.engine, |instant| deck_outputs(&self.engine, instant));
-        exact_deck_derivatives(&outputs, &mut derivatives);
-        derivatives
+        deck_derivatives(&self.engine)
     }
 
     /// Appends the dynamic state to `out`, bit-exact.
@@ -141,9 +137,7 @@ impl MultiWalkerDeck {
 
     /// The dynamic state as bytes (see [`MultiWalkerDeck::write_state`]).
     pub fn state_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        self.write_state(&mut out);
-        out
+        self.engine.state_bytes(STATE_TAG)
     }
 
     /// Restores a state written by [`MultiWalkerDeck::write_state`] for the

@@ -3,7 +3,7 @@
 //! internal walker and no ports. The FMI layer is a shell around this type.
 
 use crate::physics::deck::ModalDeck;
-use crate::physics::derivatives::{differentiate, exact_walker_derivatives};
+use crate::physics::derivatives::walker_derivatives;
 use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
@@ -169,12 +169,7 @@ impl Simulation {
     /// `1e-9` (first) and `1e-7` (second) relative to the output's scale
     /// over the motion's time scale; see [`crate::physics::derivatives`].
     pub fn output_derivatives(&self) -> [Outputs; 2] {
-        let outputs = self.outputs();
-        let mut derivatives = differentiate(&self.engine, |instant| {
-            walker_outputs(&self.engine, instant, 0)
-        });
-        exact_walker_derivatives(&outputs, &mut derivatives);
-        derivatives
+        walker_derivatives(&self.engine, 0)
     }
 
     /// Appends the complete dynamic state (everything but deck, setup and
@@ -185,9 +180,7 @@ impl Simulation {
 
     /// The dynamic state as bytes (see [`Simulation::write_state`]).
     pub fn state_bytes(&self) -> Vec<u8> {
-        let mut out = Vec::new();
-        self.write_state(&mut out);
-        out
+        self.engine.state_bytes(STATE_TAG)
     }
 
     /// Restores a state written by [`Simulation::write_state`] for the same
