@@ -421,7 +421,11 @@ impl Engine {
         stepper.read(&mut r)?;
         r.finish()?;
         let node_time = stepper.node_time();
-        if !(time.is_finite() && time >= ports.load_time() && stepper.can_report(time)) {
+        if !(time.is_finite()
+            && time >= 0.0
+            && time >= ports.load_time()
+            && stepper.can_report(time))
+        {
             return Err(StateError::Invalid("time"));
         }
         for (on_deck, schedule) in walkers.iter_mut().zip(schedules) {
