@@ -82,7 +82,7 @@ impl Engine {
             options,
             push_through: true,
             active: Vec::new(),
-            scratch: Scratch::new(n, walkers.len()),
+            scratch: Scratch::new(n),
             walkers,
             ports: Ports::new(ports, n),
             time: 0.0,

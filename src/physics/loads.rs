@@ -97,13 +97,15 @@ impl Scratch {
         &mut self.samples
     }
 
-    pub fn new(modes: usize, walkers: usize) -> Self {
+    /// Work space for `modes` modes; what only the dense solve needs is
+    /// sized on first use, so that copies for one walker stay cheap.
+    pub fn new(modes: usize) -> Self {
         Self {
             samples: vec![ModeSample::default(); modes],
-            footprints: vec![ModeSample::default(); modes * walkers],
-            reference_accelerations: vec![Vector3::zeros(); walkers],
-            matrix: vec![0.0; modes * modes],
-            rhs: vec![0.0; modes],
+            footprints: Vec::new(),
+            reference_accelerations: Vec::new(),
+            matrix: Vec::new(),
+            rhs: Vec::new(),
         }
     }
 }
@@ -208,7 +210,11 @@ impl Loading<'_> {
             matrix,
             rhs,
         } = scratch;
-        matrix.fill(0.0);
+        footprints.resize(n * self.walkers.len(), ModeSample::default());
+        reference_accelerations.resize(self.walkers.len(), Vector3::zeros());
+        matrix.clear();
+        matrix.resize(n * n, 0.0);
+        rhs.resize(n, 0.0);
         for (k, mode) in self.coefficients.iter().enumerate() {
             rhs[k] = mode.restoring(eta[k], eta_dot[k]);
             matrix[k * n + k] = 1.0;
