@@ -12,7 +12,7 @@
 
 use crate::codec::{Reader, Writer};
 use crate::physics::coupled::{Contact, ModeCoefficients};
-use crate::physics::deck::ModalDeck;
+use crate::physics::deck::{ModalDeck, ModeSample};
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
 use crate::physics::integrator::{
@@ -30,8 +30,9 @@ impl WalkerOnDeck {
         walker: &Walker,
         deck: &ModalDeck,
         modes: &[ModeCoefficients],
+        at_foot: &mut [ModeSample],
     ) -> ActiveWalker {
-        ActiveWalker::new(walker, self.mass, &self.setup, deck, modes)
+        ActiveWalker::new(walker, self.mass, &self.setup, deck, modes, at_foot)
     }
 }
 
@@ -222,8 +223,9 @@ impl Engine {
             next_break.min(t_end)
         };
         if self.active.len() != self.walkers.len() {
+            let samples = self.scratch.samples();
             self.active = (self.walkers.iter())
-                .map(|w| w.active(&w.walker, &self.deck, &self.coefficients))
+                .map(|w| w.active(&w.walker, &self.deck, &self.coefficients, samples))
                 .collect();
         }
         for (active, on_deck) in self.active.iter_mut().zip(&self.walkers) {
@@ -285,8 +287,12 @@ impl Engine {
         report: Option<Report<'_>>,
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
+        let mut scratch = self.scratch.clone();
+        let samples = scratch.samples();
         let active: Vec<ActiveWalker> = (self.walkers.iter().zip(&instant.walkers))
-            .map(|(on_deck, walker)| on_deck.active(walker, &self.deck, &self.coefficients))
+            .map(|(on_deck, walker)| {
+                on_deck.active(walker, &self.deck, &self.coefficients, samples)
+            })
             .collect();
         let loading = Loading {
             deck: &self.deck,
@@ -295,7 +301,6 @@ impl Engine {
             ports: &self.ports,
             push_through: self.push_through,
         };
-        let mut scratch = self.scratch.clone();
         let (eta, eta_dot) = instant.y.split_at(n);
         loading.accelerations(instant.time, eta, eta_dot, eta_ddot, &mut scratch, report)
     }

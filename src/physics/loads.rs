@@ -36,13 +36,15 @@ pub struct ActiveWalker {
 }
 
 impl ActiveWalker {
-    /// `walker`'s share in its current step.
+    /// `walker`'s share in its current step; `at_foot` is work space of
+    /// one sample per mode.
     pub fn new(
         walker: &Walker,
         mass: f64,
         setup: &WalkerSetup,
         deck: &ModalDeck,
         coefficients: &[ModeCoefficients],
+        at_foot: &mut [ModeSample],
     ) -> Self {
         let mut active = Self {
             motion: None,
@@ -51,8 +53,7 @@ impl ActiveWalker {
             gravity: Vector3::new(0.0, 0.0, -setup.gravity),
             rows: vec![Vector3::zeros(); coefficients.len()],
         };
-        let mut at_foot = vec![ModeSample::default(); coefficients.len()];
-        active.update(walker, mass, deck, coefficients, &mut at_foot);
+        active.update(walker, mass, deck, coefficients, at_foot);
         active
     }
 
