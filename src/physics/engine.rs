@@ -149,9 +149,15 @@ impl Engine {
         Ok(())
     }
 
-    /// New port loads, sampled now; on error nothing changes.
+    /// New port loads, sampled now, one per port; on error nothing changes.
     pub fn set_loads(&mut self, loads: &[PortLoad]) -> Result<(), ParamError> {
-        assert_eq!(loads.len(), self.ports.len(), "one load per port");
+        if loads.len() != self.ports.len() {
+            return Err(ParamError::new(
+                "walker ports",
+                loads.len() as f64,
+                format!("{} (one load per port)", self.ports.len()),
+            ));
+        }
         Ports::validate(loads)?;
         if self
             .ports
