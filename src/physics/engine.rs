@@ -25,6 +25,7 @@ use crate::physics::walker::{validate_mass, Walker, WalkerOnDeck};
 use nalgebra::Vector3;
 
 impl WalkerOnDeck {
+    /// This walker's share of the right-hand side while its schedule is `walker`.
     fn active(
         &self,
         walker: &Walker,
