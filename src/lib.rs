@@ -4,5 +4,6 @@
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
+pub mod codec;
 pub mod fmi;
 pub mod physics;

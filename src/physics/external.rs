@@ -19,10 +19,12 @@
 //! that `f = rigid_force - mass u''` can be solved inside the deck; see
 //! [`crate::physics::multi_deck`].
 
+use crate::codec::{Reader, Writer};
+use crate::physics::derivatives::{central_differences, Continuous};
 use crate::physics::error::{ParamError, StateError};
-use crate::physics::gait::{finite, positive, Gait, Reference, ReferenceRates};
-use crate::physics::simulation::WalkerSetup;
-use crate::physics::walker::{Step, Walker};
+use crate::physics::gait::{Gait, Reference, ReferenceRates};
+use crate::physics::walker::{validate_mass, Step, Walker, WalkerOnDeck, WalkerSetup};
+use std::convert::Infallible;
 
 /// The deck's motion under the COM footprint, in the deck frame (m, m/s,
 /// m/s^2): displacement `u(x_s, t)`, and its first and second total time
@@ -85,47 +87,24 @@ pub struct WalkerLoad {
 /// the next foot change.
 #[derive(Clone, Debug)]
 pub struct ExternalWalker {
-    setup: WalkerSetup,
-    mass: f64,
-    walker: Walker,
+    person: WalkerOnDeck,
     time: f64,
 }
 
 /// Leading bytes of a serialized state: model tag and format version.
-const STATE_TAG: &[u8; 8] = b"HSIPED01";
-
-fn validate_mass(mass: f64) -> Result<(), ParamError> {
-    if mass.is_finite() && mass >= 0.0 {
-        Ok(())
-    } else {
-        Err(ParamError::new("walker.mass", mass, "finite and >= 0 kg"))
-    }
-}
+const STATE_TAG: &[u8; 8] = b"HSIPED02";
 
 impl ExternalWalker {
     /// The walker at `t = 0`, due to start at `setup.start_time`.
     pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
-        gait.validate()?;
-        validate_mass(mass)?;
-        finite("walker.start_position", setup.start_position, "m")?;
-        if !(setup.start_time.is_finite() && setup.start_time >= 0.0) {
-            return Err(ParamError::new(
-                "walker.start_time",
-                setup.start_time,
-                "finite and >= 0 s",
-            ));
-        }
-        positive("gravity", setup.gravity, "m/s2")?;
         Ok(Self {
-            setup,
-            mass,
-            walker: Walker::new(setup.start_position, setup.start_time, gait),
+            person: WalkerOnDeck::new(setup, gait, mass)?,
             time: 0.0,
         })
     }
 
     pub fn setup(&self) -> WalkerSetup {
-        self.setup
+        self.person.setup
     }
 
     pub fn time(&self) -> f64 {
@@ -133,29 +112,25 @@ impl ExternalWalker {
     }
 
     pub fn mass(&self) -> f64 {
-        self.mass
+        self.person.mass
     }
 
     /// The gait most recently requested.
     pub fn gait(&self) -> Gait {
-        self.walker.requested_gait()
+        self.person.walker.requested_gait()
     }
 
     /// A new mass acts from the current instant on.
     pub fn set_mass(&mut self, mass: f64) -> Result<(), ParamError> {
         validate_mass(mass)?;
-        self.mass = mass;
+        self.person.mass = mass;
         Ok(())
     }
 
     /// A new gait acts from the next foot change (before the start: it is
     /// the first step's gait). A value that is not a gait is refused.
     pub fn set_gait(&mut self, gait: Gait) -> Result<(), ParamError> {
-        gait.validate()?;
-        if self.time >= self.walker.next_event_time() {
-            self.walker.take_next_event();
-        }
-        self.walker.request_gait(gait);
+        self.person.request_gait(self.time, gait)?;
         Ok(())
     }
 
@@ -164,8 +139,8 @@ impl ExternalWalker {
         if !(t.is_finite() && t >= self.time) {
             return false;
         }
-        while self.walker.next_event_time() < t {
-            self.walker.take_next_event();
+        while self.person.walker.next_event_time() < t {
+            self.person.walker.take_next_event();
         }
         self.time = t;
         true
@@ -173,11 +148,7 @@ impl ExternalWalker {
 
     /// The walker at `time()`: at a foot change, the new step.
     fn walker_now(&self) -> Walker {
-        if self.time >= self.walker.next_event_time() {
-            self.walker.after_next_event()
-        } else {
-            self.walker
-        }
+        self.person.walker.at(self.time)
     }
 
     /// The step under way at `time()`.
@@ -192,7 +163,81 @@ impl ExternalWalker {
 
     /// The outputs at `time()` for the deck motion `deck` under the footprint.
     pub fn outputs(&self, deck: &DeckMotion) -> WalkerLoad {
+        self.outputs_of(self.walker_now(), self.time, deck)
+    }
+
+    /// First and second time derivatives of every `f64` field of
+    /// [`WalkerLoad`] at `time()`, within the step that starts at `time()`
+    /// (right-sided at a foot change), for the deck motion `deck` under the
+    /// footprint and `deck_rates`, its third and fourth total time
+    /// derivatives along the footprint (m/s^3, m/s^4; zero if unknown). The
+    /// announced next load, the stance foot and the carried mass are
+    /// constant within a step (derivatives zero). Exact from eqs. (6)-(11)
+    /// and the chain rule of eqs. (17)-(19), except the rates of
+    /// `rigid_force_rates` and `footprint_rates` that need the fifth or
+    /// sixth derivative of `x_r`: central differences of the analytic
+    /// trajectory, accurate as in [`crate::physics::derivatives`].
+    pub fn output_derivatives(
+        &self,
+        deck: &DeckMotion,
+        deck_rates: &[[f64; 3]; 2],
+    ) -> [WalkerLoad; 2] {
         let walker = self.walker_now();
+        let now = self.outputs_of(walker, self.time, deck);
+        if !walker.started {
+            let zero = WalkerLoad {
+                step_index: now.step_index,
+                ..WalkerLoad::default()
+            };
+            return [zero, zero];
+        }
+        let still = DeckMotion::default();
+        let scale = 0.5 / walker.current_step().gait.frequency();
+        let reference_only =
+            |offset: f64| Ok::<_, Infallible>(self.outputs_of(walker, self.time + offset, &still));
+        let Ok(mut derivatives) = central_differences(&now, scale, &reference_only);
+        let [first, second] = &mut derivatives;
+        for d in [&mut *first, &mut *second] {
+            d.contact_point = [0.0; 2];
+            d.load_mass = 0.0;
+            d.next_time = 0.0;
+            d.next_point = [0.0; 2];
+            d.next_rigid_force = [0.0; 3];
+            d.next_rigid_force_rates = [[0.0; 3]; 2];
+            d.next_load_mass = 0.0;
+        }
+        let rates = walker.current_step().motion().reference_rates(self.time);
+        let [deck_jerk, deck_snap] = if self.person.setup.interaction {
+            *deck_rates
+        } else {
+            [[0.0; 3]; 2]
+        };
+        let m = self.person.mass;
+        first.rigid_force = now.rigid_force_rates[0];
+        second.rigid_force = now.rigid_force_rates[1];
+        first.rigid_force_rates[0] = now.rigid_force_rates[1];
+        first.footprint = now.footprint_rates[0];
+        second.footprint = now.footprint_rates[1];
+        first.footprint_rates[..3].copy_from_slice(&now.footprint_rates[1..]);
+        second.footprint_rates[..2].copy_from_slice(&now.footprint_rates[2..]);
+        first.com_position = now.com_velocity;
+        second.com_position = now.com_acceleration;
+        first.com_velocity = now.com_acceleration;
+        for c in 0..3 {
+            let jerk = rates.jerk[c] + deck_jerk[c];
+            let snap = rates.snap[c] + deck_snap[c];
+            second.com_velocity[c] = jerk;
+            first.com_acceleration[c] = jerk;
+            second.com_acceleration[c] = snap;
+            first.contact_force[c] = -m * jerk;
+            second.contact_force[c] = -m * snap;
+        }
+        derivatives
+    }
+
+    /// The outputs of `walker` at `time` (in the step under way, however far
+    /// `time` lies) for the deck motion `deck`.
+    fn outputs_of(&self, walker: Walker, time: f64, deck: &DeckMotion) -> WalkerLoad {
         let step = walker.current_step();
         let mut out = WalkerLoad {
             contact_point: step.stance_foot(),
@@ -206,8 +251,8 @@ impl ExternalWalker {
         let (force, rates) = self.rigid_load(&next, next.start_time);
         out.next_rigid_force = force;
         out.next_rigid_force_rates = rates;
-        out.next_load_mass = if self.setup.interaction {
-            self.mass
+        out.next_load_mass = if self.person.setup.interaction {
+            self.person.mass
         } else {
             0.0
         };
@@ -218,11 +263,11 @@ impl ExternalWalker {
             return out;
         }
         let motion = step.motion();
-        let reference: Reference = motion.reference(self.time);
-        let rates: ReferenceRates = motion.reference_rates(self.time);
-        let m = self.mass;
-        let gravity = [0.0, 0.0, -self.setup.gravity];
-        (out.rigid_force, out.rigid_force_rates) = self.rigid_load(&step, self.time);
+        let reference: Reference = motion.reference(time);
+        let rates: ReferenceRates = motion.reference_rates(time);
+        let m = self.person.mass;
+        let gravity = [0.0, 0.0, -self.person.setup.gravity];
+        (out.rigid_force, out.rigid_force_rates) = self.rigid_load(&step, time);
         out.footprint = reference.footprint();
         out.footprint_rates = [
             reference.footprint_velocity(),
@@ -230,7 +275,7 @@ impl ExternalWalker {
             [rates.jerk[0], rates.jerk[1]],
             [rates.snap[0], rates.snap[1]],
         ];
-        if self.setup.interaction {
+        if self.person.setup.interaction {
             out.load_mass = m;
             #[allow(clippy::needless_range_loop)]
             for c in 0..3 {
@@ -253,8 +298,8 @@ impl ExternalWalker {
         let motion = step.motion();
         let reference = motion.reference(t);
         let rates = motion.reference_rates(t);
-        let m = self.mass;
-        let gravity = [0.0, 0.0, -self.setup.gravity];
+        let m = self.person.mass;
+        let gravity = [0.0, 0.0, -self.person.setup.gravity];
         let mut force = [0.0; 3];
         let mut derivatives = [[0.0; 3]; 2];
         for c in 0..3 {
@@ -267,121 +312,90 @@ impl ExternalWalker {
 
     /// Appends the dynamic state (mass, time, schedule) to `out`, bit-exact.
     pub fn write_state(&self, out: &mut Vec<u8>) {
-        let mut push = |v: u64| out.extend_from_slice(&v.to_le_bytes());
-        push(u64::from_le_bytes(*STATE_TAG));
-        push(self.mass.to_bits());
-        push(self.time.to_bits());
-        let w = &self.walker;
-        push(u64::from(w.started));
-        push(w.step);
-        push(w.segment.first_step);
-        push(w.segment.start_time.to_bits());
-        push(w.segment.start_x.to_bits());
-        for gait in std::iter::once(Some(w.segment.gait)).chain([w.pending_gait]) {
-            push(u64::from(gait.is_some()));
-            let g = gait.unwrap_or(w.segment.gait);
-            for v in gait_fields(&g) {
-                push(v.to_bits());
-            }
-        }
+        let mut w = Writer::append_to(out);
+        w.raw(STATE_TAG);
+        w.f64(self.person.mass);
+        w.f64(self.time);
+        self.person.walker.write(&mut w);
+        *out = w.into_bytes();
     }
 
     /// Restores a state written by [`ExternalWalker::write_state`]; on error
     /// nothing changes.
     pub fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        let mut words = bytes.chunks(8);
-        let mut next = || -> Result<u64, StateError> {
-            match words.next() {
-                Some(w) if w.len() == 8 => Ok(u64::from_le_bytes(w.try_into().expect("8 bytes"))),
-                Some(w) => Err(StateError::Truncated {
-                    needed: 8,
-                    available: w.len(),
-                }),
-                None => Err(StateError::Truncated {
-                    needed: 8,
-                    available: 0,
-                }),
-            }
-        };
-        if next()? != u64::from_le_bytes(*STATE_TAG) {
+        let mut r = Reader::new(bytes);
+        if r.take(STATE_TAG.len(), "tag")? != STATE_TAG {
             return Err(StateError::WrongFormat);
         }
-        let flag = |v: u64| match v {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err(StateError::Invalid("flag")),
-        };
-        let mass = f64::from_bits(next()?);
-        let time = f64::from_bits(next()?);
-        let mut walker = self.walker;
-        walker.started = flag(next()?)?;
-        walker.step = next()?;
-        walker.segment.first_step = next()?;
-        walker.segment.start_time = f64::from_bits(next()?);
-        walker.segment.start_x = f64::from_bits(next()?);
-        let mut gaits = [None, None];
-        for gait in &mut gaits {
-            let present = flag(next()?)?;
-            let mut values = [0.0; 8];
-            for v in &mut values {
-                *v = f64::from_bits(next()?);
-            }
-            if present {
-                *gait = Some(gait_from_fields(values));
-            }
-        }
-        if words.next().is_some() {
-            return Err(StateError::TrailingBytes(bytes.len() % 8 + 8));
-        }
-        walker.segment.gait = gaits[0].ok_or(StateError::Invalid("gait"))?;
-        walker.pending_gait = gaits[1];
-        let gaits_valid = walker.segment.gait.validate().is_ok()
-            && walker.pending_gait.is_none_or(|g| g.validate().is_ok());
+        let mass = r.f64("walker mass")?;
+        let time = r.f64("time")?;
+        let walker = self.person.walker.read(&mut r, time)?;
+        r.finish()?;
         if validate_mass(mass).is_err() {
             return Err(StateError::Invalid("walker mass"));
         }
         if !time.is_finite() || time < 0.0 {
             return Err(StateError::Invalid("time"));
         }
-        if !gaits_valid
-            || walker.step < walker.segment.first_step
-            || !walker.segment.start_time.is_finite()
-            || !walker.segment.start_x.is_finite()
-            || (!walker.started && walker.step != 0)
-            || time > walker.next_event_time()
-        {
-            return Err(StateError::Invalid("walker schedule"));
-        }
-        self.mass = mass;
+        self.person.mass = mass;
         self.time = time;
-        self.walker = walker;
+        self.person.walker = walker;
         Ok(())
     }
 }
 
-fn gait_fields(g: &Gait) -> [f64; 8] {
-    [
-        g.step_length,
-        g.step_width,
-        g.lateral_offset,
-        g.lateral_sway,
-        g.com_height,
-        g.vertical_sway,
-        g.peak_speed,
-        g.speed_dip,
-    ]
-}
-
-fn gait_from_fields(v: [f64; 8]) -> Gait {
-    Gait {
-        step_length: v[0],
-        step_width: v[1],
-        lateral_offset: v[2],
-        lateral_sway: v[3],
-        com_height: v[4],
-        vertical_sway: v[5],
-        peak_speed: v[6],
-        speed_dip: v[7],
+impl Continuous for WalkerLoad {
+    fn combine(a: &Self, b: &Self, c: &Self, f: &dyn Fn(f64, f64, f64) -> f64) -> Self {
+        let three = |x: &[f64; 3], y: &[f64; 3], z: &[f64; 3]| -> [f64; 3] {
+            std::array::from_fn(|i| f(x[i], y[i], z[i]))
+        };
+        let two = |x: &[f64; 2], y: &[f64; 2], z: &[f64; 2]| -> [f64; 2] {
+            std::array::from_fn(|i| f(x[i], y[i], z[i]))
+        };
+        WalkerLoad {
+            contact_force: three(&a.contact_force, &b.contact_force, &c.contact_force),
+            contact_point: two(&a.contact_point, &b.contact_point, &c.contact_point),
+            rigid_force: three(&a.rigid_force, &b.rigid_force, &c.rigid_force),
+            rigid_force_rates: std::array::from_fn(|k| {
+                three(
+                    &a.rigid_force_rates[k],
+                    &b.rigid_force_rates[k],
+                    &c.rigid_force_rates[k],
+                )
+            }),
+            load_mass: f(a.load_mass, b.load_mass, c.load_mass),
+            footprint: two(&a.footprint, &b.footprint, &c.footprint),
+            footprint_rates: std::array::from_fn(|k| {
+                two(
+                    &a.footprint_rates[k],
+                    &b.footprint_rates[k],
+                    &c.footprint_rates[k],
+                )
+            }),
+            com_position: three(&a.com_position, &b.com_position, &c.com_position),
+            com_velocity: three(&a.com_velocity, &b.com_velocity, &c.com_velocity),
+            com_acceleration: three(
+                &a.com_acceleration,
+                &b.com_acceleration,
+                &c.com_acceleration,
+            ),
+            next_time: f(a.next_time, b.next_time, c.next_time),
+            next_point: two(&a.next_point, &b.next_point, &c.next_point),
+            next_rigid_force: three(
+                &a.next_rigid_force,
+                &b.next_rigid_force,
+                &c.next_rigid_force,
+            ),
+            next_rigid_force_rates: std::array::from_fn(|k| {
+                three(
+                    &a.next_rigid_force_rates[k],
+                    &b.next_rigid_force_rates[k],
+                    &c.next_rigid_force_rates[k],
+                )
+            }),
+            next_load_mass: f(a.next_load_mass, b.next_load_mass, c.next_load_mass),
+            ..*c
+        }
     }
 }
 

@@ -7,69 +7,6 @@ use crate::fmi::description;
 use crate::fmi::framework::{Range, Row};
 use crate::physics::{BeamDeck, Gait, WalkerSetup};
 
-/// One of the eight gait parameters of section 2.1.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct GaitField {
-    /// Field name, e.g. `step_length`.
-    pub name: &'static str,
-    /// The paper's symbol.
-    pub symbol: &'static str,
-    pub unit: &'static str,
-    pub description: &'static str,
-}
-
-/// The gait's fields, in the order of [`gait_to_array`].
-pub const GAIT_FIELDS: [GaitField; 8] = [
-    GaitField {
-        name: "step_length",
-        symbol: "b_x",
-        unit: "m",
-        description: "Step length b_x: forward distance covered in one step; gait changes act from the next foot change",
-    },
-    GaitField {
-        name: "step_width",
-        symbol: "b_y",
-        unit: "m",
-        description: "Step width b_y: lateral distance between left and right foot",
-    },
-    GaitField {
-        name: "lateral_offset",
-        symbol: "h_y0",
-        unit: "m",
-        description: "Mean lateral COM position h_y0 (eq. 4)",
-    },
-    GaitField {
-        name: "lateral_sway",
-        symbol: "h_y",
-        unit: "m",
-        description: "Amplitude h_y of the lateral COM sway (eq. 4)",
-    },
-    GaitField {
-        name: "com_height",
-        symbol: "h_z0",
-        unit: "m",
-        description: "Mean COM height h_z0 above the deck (eq. 5)",
-    },
-    GaitField {
-        name: "vertical_sway",
-        symbol: "h_z",
-        unit: "m",
-        description: "Amplitude h_z of the vertical COM sway (eq. 5); must stay below gait.com_height",
-    },
-    GaitField {
-        name: "peak_speed",
-        symbol: "v0",
-        unit: "m/s",
-        description: "Peak forward speed v0 (eq. 1)",
-    },
-    GaitField {
-        name: "speed_dip",
-        symbol: "h_v",
-        unit: "m/s",
-        description: "Dip h_v of the forward speed at mid-step (eq. 1); 0 <= h_v <= v0, which keeps f = (v0 pi - 2 h_v)/b_x > 0 (eq. 2)",
-    },
-];
-
 /// The values each gait field may take on its own (the physics checks the
 /// combinations).
 const GAIT_RANGES: [Range; 8] = [
@@ -83,37 +20,9 @@ const GAIT_RANGES: [Range; 8] = [
     Range::NON_NEGATIVE,
 ];
 
-/// The gait's fields in [`GAIT_FIELDS`] order.
-pub fn gait_to_array(gait: &Gait) -> [f64; 8] {
-    [
-        gait.step_length,
-        gait.step_width,
-        gait.lateral_offset,
-        gait.lateral_sway,
-        gait.com_height,
-        gait.vertical_sway,
-        gait.peak_speed,
-        gait.speed_dip,
-    ]
-}
-
-/// The gait with fields in [`GAIT_FIELDS`] order.
-pub fn gait_from_array(v: [f64; 8]) -> Gait {
-    Gait {
-        step_length: v[0],
-        step_width: v[1],
-        lateral_offset: v[2],
-        lateral_sway: v[3],
-        com_height: v[4],
-        vertical_sway: v[5],
-        peak_speed: v[6],
-        speed_dip: v[7],
-    }
-}
-
 /// Whether two gaits have the same bits in every field.
 pub fn same_gait(a: &Gait, b: &Gait) -> bool {
-    let bits = |g: &Gait| gait_to_array(g).map(f64::to_bits);
+    let bits = |g: &Gait| g.to_array().map(f64::to_bits);
     bits(a) == bits(b)
 }
 
@@ -149,18 +58,18 @@ where
         "Walker mass m; a new value acts from the instant it is set",
         |c: &mut C| &mut c.as_mut().mass,
     )];
-    for (i, field) in GAIT_FIELDS.iter().enumerate() {
+    for (i, field) in Gait::FIELDS.iter().enumerate() {
         rows.push(Row::input(
             format!("gait.{}", field.name),
             field.unit,
             GAIT_RANGES[i],
             field.description,
-            move |c: &C| gait_to_array(&c.clone().as_mut().gait)[i],
+            move |c: &C| c.clone().as_mut().gait.to_array()[i],
             move |c: &mut C, value| {
                 let gait = &mut c.as_mut().gait;
-                let mut fields = gait_to_array(gait);
+                let mut fields = gait.to_array();
                 fields[i] = value;
-                *gait = gait_from_array(fields);
+                *gait = Gait::from_array(fields);
             },
         ));
     }
@@ -286,13 +195,6 @@ pub fn resources_readme(name: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn gait_arrays_round_trip() {
-        for gait in Gait::PAPER_GAITS {
-            assert_eq!(gait_from_array(gait_to_array(&gait)), gait);
-        }
-    }
 
     #[test]
     fn default_stop_time_covers_one_crossing() {

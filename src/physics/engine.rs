@@ -1,0 +1,457 @@
+//! The one engine: a modal deck carrying any number of internal walkers
+//! (their eq. 14 solved with the deck, MODEL.md "Many walkers") plus the
+//! external loads of any number of ports, advanced by a co-simulation master.
+//!
+//! The integrator works on `y = (eta, eta')` and never crosses a break: a
+//! walker's start, a foot change, a walker's footprint crossing a kink of the
+//! mode shapes, a port's announced change or its loaded footprint crossing a
+//! kink. Without ports its steps may reach past the requested time and the
+//! state there comes from the dense output, so they do not depend on the
+//! communication grid; with ports it lands on every communication point,
+//! since the port loads are samples valid until the next one.
+
+use crate::codec::{Reader, Writer};
+use crate::physics::coupled::{Contact, ModeCoefficients};
+use crate::physics::deck::{ModalDeck, ModeSample};
+use crate::physics::error::{ParamError, SimError, StateError};
+use crate::physics::gait::Gait;
+use crate::physics::integrator::{
+    accepted, attempt_step, Stages, Statistics, StepControl, Stepper,
+};
+use crate::physics::loads::{ActiveWalker, Loading, Report, Scratch};
+use crate::physics::ports::{PortLoad, Ports};
+use crate::physics::simulation::SolverOptions;
+use crate::physics::walker::{validate_mass, Walker, WalkerOnDeck};
+use nalgebra::Vector3;
+
+impl WalkerOnDeck {
+    /// This walker's share of the right-hand side while its schedule is `walker`.
+    fn active(
+        &self,
+        walker: &Walker,
+        deck: &ModalDeck,
+        modes: &[ModeCoefficients],
+        at_foot: &mut [ModeSample],
+    ) -> ActiveWalker {
+        ActiveWalker::new(walker, self.mass, &self.setup, deck, modes, at_foot)
+    }
+}
+
+/// The engine's state at one instant, as its outputs see it: `(eta, eta')`
+/// and every walker's schedule as it stands then.
+#[derive(Clone, Debug)]
+pub struct Instant {
+    pub time: f64,
+    pub y: Vec<f64>,
+    pub walkers: Vec<Walker>,
+}
+
+/// The deck with its walkers and ports (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct Engine {
+    deck: ModalDeck,
+    coefficients: Vec<ModeCoefficients>,
+    kinks: Vec<f64>,
+    options: SolverOptions,
+    push_through: bool,
+    // Dynamic state: everything below is saved by `write_state`.
+    walkers: Vec<WalkerOnDeck>,
+    ports: Ports,
+    /// The instant the master has reached (`<=` the stepper's node).
+    time: f64,
+    stepper: Stepper,
+    // Derived from the schedules at the node: each walker's share of the
+    // step under way.
+    active: Vec<ActiveWalker>,
+    scratch: Scratch,
+}
+
+impl Engine {
+    /// The deck at rest at `t = 0` with `walkers` and `ports` unloaded ports.
+    pub fn new(
+        deck: ModalDeck,
+        walkers: Vec<WalkerOnDeck>,
+        ports: usize,
+        options: SolverOptions,
+    ) -> Result<Self, ParamError> {
+        options.validate()?;
+        let n = deck.mode_count();
+        let coefficients = ModeCoefficients::of_deck(&deck);
+        // Steps short enough that the pair never amplifies a free vibration.
+        let control = StepControl::new(options.tolerance, deck.highest_angular_frequency());
+        Ok(Self {
+            kinks: deck.shapes().kinks_along_x(),
+            options,
+            push_through: true,
+            active: Vec::new(),
+            scratch: Scratch::new(n),
+            walkers,
+            ports: Ports::new(ports, n),
+            time: 0.0,
+            stepper: Stepper::new(2 * n, control),
+            coefficients,
+            deck,
+        })
+    }
+
+    /// Whether one walker without ports uses eq. (14)'s 3x3 push-through
+    /// form (the default) or the dense `n_m x n_m` solve.
+    pub fn set_push_through(&mut self, allowed: bool) {
+        self.push_through = allowed;
+        self.stepper.invalidate_derivative();
+    }
+
+    pub fn deck(&self) -> &ModalDeck {
+        &self.deck
+    }
+
+    pub fn options(&self) -> SolverOptions {
+        self.options
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    pub fn statistics(&self) -> Statistics {
+        self.stepper.statistics()
+    }
+
+    pub fn walkers(&self) -> &[WalkerOnDeck] {
+        &self.walkers
+    }
+
+    pub fn ports(&self) -> &Ports {
+        &self.ports
+    }
+
+    /// Walker `j` as it stands at `time()`: at a foot change the new step.
+    pub fn walker_now(&self, j: usize) -> Walker {
+        self.walkers[j].walker.at(self.time)
+    }
+
+    /// A new mass of walker `j` acts from the current instant on.
+    pub fn set_mass(&mut self, j: usize, mass: f64) -> Result<(), ParamError> {
+        validate_mass(mass)?;
+        if mass.to_bits() != self.walkers[j].mass.to_bits() {
+            self.stepper.restart_at(self.time);
+            self.walkers[j].mass = mass;
+        }
+        Ok(())
+    }
+
+    /// A new gait of walker `j` acts from its next foot change (MODEL.md,
+    /// "Inputs that change during a run"); before the start it is the first
+    /// step's gait. A value that is not a gait is refused and the old stays.
+    pub fn set_gait(&mut self, j: usize, gait: Gait) -> Result<(), ParamError> {
+        if self.walkers[j].request_gait(self.time, gait)? {
+            self.stepper.invalidate_derivative();
+        }
+        Ok(())
+    }
+
+    /// New port loads, sampled now, one per port; on error nothing changes.
+    pub fn set_loads(&mut self, loads: &[PortLoad]) -> Result<(), ParamError> {
+        if loads.len() != self.ports.len() {
+            return Err(ParamError::new(
+                "walker ports",
+                loads.len() as f64,
+                format!("{} (one load per port)", self.ports.len()),
+            ));
+        }
+        Ports::validate(loads)?;
+        if self
+            .ports
+            .set(loads, self.time, &self.deck, &self.coefficients)
+        {
+            self.stepper.restart_at(self.time);
+        }
+        Ok(())
+    }
+
+    /// Advances the coupled state to `t_end >= time()`.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
+        if !(t_end.is_finite() && t_end >= self.time) {
+            return Err(SimError::BadTarget {
+                current: self.time,
+                target: t_end,
+            });
+        }
+        while self.stepper.node_time() < t_end {
+            self.integrate_one_step(t_end)?;
+        }
+        self.time = t_end;
+        Ok(())
+    }
+
+    /// Takes every walker event the node has reached.
+    fn take_events(&mut self) {
+        let node_time = self.stepper.node_time();
+        for on_deck in &mut self.walkers {
+            while node_time >= on_deck.walker.next_event_time() {
+                on_deck.walker.take_next_event();
+                self.stepper.invalidate_derivative();
+            }
+        }
+    }
+
+    /// The next break after the node (infinite if none).
+    fn next_break(&self, t_end: f64) -> f64 {
+        let node_time = self.stepper.node_time();
+        let resolution = 1e-12 * node_time.abs().max(1.0);
+        let mut limit = f64::INFINITY;
+        for on_deck in &self.walkers {
+            let walker = &on_deck.walker;
+            let event = walker.next_event_time();
+            if !walker.started {
+                limit = limit.min(event);
+                continue;
+            }
+            let step = walker.current_step();
+            limit = self
+                .kinks
+                .iter()
+                .filter_map(|&x| step.time_reaching(x, node_time))
+                .filter(|&t| t > node_time + resolution)
+                .fold(limit.min(event), f64::min);
+        }
+        if !self.ports.is_empty() {
+            limit = limit.min(self.ports.next_break(node_time, t_end, &self.kinks));
+        }
+        limit
+    }
+
+    fn integrate_one_step(&mut self, t_end: f64) -> Result<(), SimError> {
+        self.take_events();
+        let next_break = self.next_break(t_end);
+        let limit = if self.ports.is_empty() {
+            next_break
+        } else {
+            next_break.min(t_end)
+        };
+        if self.active.len() != self.walkers.len() {
+            let samples = self.scratch.samples();
+            self.active = (self.walkers.iter())
+                .map(|w| w.active(&w.walker, &self.deck, &self.coefficients, samples))
+                .collect();
+        }
+        for (active, on_deck) in self.active.iter_mut().zip(&self.walkers) {
+            let samples = self.scratch.samples();
+            active.update(
+                &on_deck.walker,
+                on_deck.mass,
+                &self.deck,
+                &self.coefficients,
+                samples,
+            );
+        }
+        let n = self.coefficients.len();
+        let loading = Loading {
+            deck: &self.deck,
+            coefficients: &self.coefficients,
+            walkers: &self.active,
+            ports: &self.ports,
+            push_through: self.push_through,
+        };
+        let scratch = &mut self.scratch;
+        let mut evaluate = |t: f64, y: &[f64], dy: &mut [f64]| {
+            let (eta, eta_dot) = y.split_at(n);
+            let (d_eta, d_eta_dot) = dy.split_at_mut(n);
+            d_eta.copy_from_slice(eta_dot);
+            loading.accelerations(t, eta, eta_dot, d_eta_dot, scratch, None)
+        };
+        let taken = self.stepper.step(&mut evaluate, limit)?;
+        if taken.landed && limit == next_break {
+            // F is discontinuous at a break: start afresh there.
+            self.stepper.invalidate_derivative();
+            if self.ports.changes_at(limit) {
+                self.ports
+                    .update_effective(limit, &self.deck, &self.coefficients);
+            }
+        }
+        Ok(())
+    }
+
+    /// The state at `time()` as the outputs see it.
+    pub fn instant(&self) -> Instant {
+        let mut y = vec![0.0; 2 * self.coefficients.len()];
+        self.stepper.state_at(self.time, &mut y);
+        Instant {
+            time: self.time,
+            y,
+            walkers: (0..self.walkers.len())
+                .map(|j| self.walker_now(j))
+                .collect(),
+        }
+    }
+
+    /// `eta''` at `instant` and (if asked) each walker's contact and each
+    /// port's extrapolated force, with the walkers' schedules of `instant`.
+    fn accelerations_at(
+        &self,
+        instant: &Instant,
+        eta_ddot: &mut [f64],
+        report: Option<Report<'_>>,
+    ) -> Result<(), SimError> {
+        let n = self.coefficients.len();
+        let mut scratch = self.scratch.clone();
+        let samples = scratch.samples();
+        let active: Vec<ActiveWalker> = (self.walkers.iter().zip(&instant.walkers))
+            .map(|(on_deck, walker)| {
+                on_deck.active(walker, &self.deck, &self.coefficients, samples)
+            })
+            .collect();
+        let loading = Loading {
+            deck: &self.deck,
+            coefficients: &self.coefficients,
+            walkers: &active,
+            ports: &self.ports,
+            push_through: self.push_through,
+        };
+        let (eta, eta_dot) = instant.y.split_at(n);
+        loading.accelerations(instant.time, eta, eta_dot, eta_ddot, &mut scratch, report)
+    }
+
+    /// `eta''`, every walker's contact and every port's force at `instant`
+    /// (NaN where the system is singular).
+    pub fn contacts_at(&self, instant: &Instant) -> (Vec<f64>, Vec<Contact>, Vec<Vector3<f64>>) {
+        let mut eta_ddot = vec![0.0; self.coefficients.len()];
+        let mut contacts = vec![Contact::default(); self.walkers.len()];
+        let mut port_forces = vec![Vector3::zeros(); self.ports.len()];
+        let report = Report {
+            contacts: &mut contacts,
+            port_forces: &mut port_forces,
+        };
+        if self
+            .accelerations_at(instant, &mut eta_ddot, Some(report))
+            .is_err()
+        {
+            eta_ddot.fill(f64::NAN);
+            contacts.fill(Contact {
+                force: Vector3::repeat(f64::NAN),
+                com_acceleration: Vector3::repeat(f64::NAN),
+            });
+        }
+        (eta_ddot, contacts, port_forces)
+    }
+
+    /// The local exact trajectory through `instant`, `offset` seconds on
+    /// (or back, if negative), with every schedule, mass and load of
+    /// `instant`'s phase: one fixed Dormand-Prince step, whose local error
+    /// `O(offset^6)` is far below rounding for the tiny offsets this serves.
+    pub fn along_trajectory(&self, instant: &Instant, offset: f64) -> Result<Instant, SimError> {
+        let n = self.coefficients.len();
+        let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
+            let at = Instant {
+                time: t,
+                y: y.to_vec(),
+                walkers: instant.walkers.clone(),
+            };
+            dy[..n].copy_from_slice(&y[n..]);
+            self.accelerations_at(&at, &mut dy[n..], None)
+        };
+        let mut first = vec![0.0; 2 * n];
+        rhs(instant.time, &instant.y, &mut first)?;
+        let mut stages = Stages::new(2 * n);
+        attempt_step(
+            &mut rhs,
+            instant.time,
+            &instant.y,
+            &first,
+            offset,
+            &mut stages,
+            |_, _, _| 1.0,
+        )?;
+        Ok(Instant {
+            time: instant.time + offset,
+            y: accepted(&stages).0.to_vec(),
+            walkers: instant.walkers.clone(),
+        })
+    }
+
+    /// The shortest time scale of the motion (s): `1 / omega` of the
+    /// fastest mode and `1 / (2 f)` of every walker's gait (eq. 5 sways
+    /// twice per step).
+    pub fn time_scale(&self) -> f64 {
+        self.walkers
+            .iter()
+            .flat_map(|w| [w.walker.segment.gait, w.walker.requested_gait()])
+            .map(|gait| 0.5 / gait.frequency())
+            .fold(1.0 / self.deck.highest_angular_frequency(), f64::min)
+    }
+
+    /// Appends the complete dynamic state (everything but deck and
+    /// options), bit-exact, after `tag`.
+    pub fn write_state(&self, tag: &[u8; 8], out: &mut Vec<u8>) {
+        let mut w = Writer::append_to(out);
+        w.raw(tag);
+        w.u64(self.coefficients.len() as u64);
+        for on_deck in &self.walkers {
+            w.f64(on_deck.mass);
+            on_deck.walker.write(&mut w);
+        }
+        self.ports.write(&mut w);
+        w.f64(self.time);
+        self.stepper.write(&mut w);
+        *out = w.into_bytes();
+    }
+
+    /// The dynamic state as bytes (see [`Engine::write_state`]).
+    pub fn state_bytes(&self, tag: &[u8; 8]) -> Vec<u8> {
+        let mut out = Vec::new();
+        self.write_state(tag, &mut out);
+        out
+    }
+
+    /// Restores a state written by [`Engine::write_state`] with the same
+    /// `tag` for the same deck, walker and port count. On error nothing changes.
+    pub fn read_state(&mut self, tag: &[u8; 8], bytes: &[u8]) -> Result<(), StateError> {
+        let mut r = Reader::new(bytes);
+        if r.take(tag.len(), "tag")? != tag {
+            return Err(StateError::WrongFormat);
+        }
+        let n = self.coefficients.len();
+        let found = r.u64("mode count")?;
+        if found != n as u64 {
+            return Err(StateError::ModeCountMismatch {
+                expected: n,
+                found: usize::try_from(found).unwrap_or(usize::MAX),
+            });
+        }
+        let mut walkers = self.walkers.clone();
+        let mut schedules = Vec::with_capacity(walkers.len());
+        for on_deck in &mut walkers {
+            on_deck.mass = r.f64("walker mass")?;
+            if validate_mass(on_deck.mass).is_err() {
+                return Err(StateError::Invalid("walker mass"));
+            }
+            schedules.push(on_deck.walker.read(&mut r, f64::NEG_INFINITY)?);
+        }
+        let ports = self.ports.read(&mut r)?;
+        let time = r.f64("time")?;
+        let mut stepper = self.stepper.clone();
+        stepper.read(&mut r)?;
+        r.finish()?;
+        let node_time = stepper.node_time();
+        if !(time.is_finite()
+            && time >= 0.0
+            && time >= ports.load_time()
+            && stepper.can_report(time))
+        {
+            return Err(StateError::Invalid("time"));
+        }
+        for (on_deck, schedule) in walkers.iter_mut().zip(schedules) {
+            if node_time > schedule.next_event_time() {
+                return Err(StateError::Invalid("walker schedule"));
+            }
+            on_deck.walker = schedule;
+        }
+        let mut ports = ports;
+        ports.update_effective(time, &self.deck, &self.coefficients);
+        self.walkers = walkers;
+        self.ports = ports;
+        self.time = time;
+        self.stepper = stepper;
+        Ok(())
+    }
+}
