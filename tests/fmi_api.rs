@@ -618,20 +618,61 @@ fn output_derivatives_are_exact_where_available() {
     };
     assert_eq!(one("contact.point.x", 1), (OK, 0.0));
     assert_eq!(one("contact.point.y", 2), (OK, 0.0));
-    for (name, order) in [
-        ("contact.force.z", 1),
-        ("eta_ddot[1]", 1),
-        ("eta_dot[1]", 2),
-        ("eta[1]", 3),
-        ("eta[1]", 0),
-        ("walker.mass", 1),
-    ] {
+    // Outputs without an exact derivative row get the model's rates; the
+    // third derivative of eta comes out the same along both paths.
+    let (status, jerk) = one("eta_ddot[1]", 1);
+    assert_eq!(status, OK, "{:?}", fmu.log.errors());
+    let (status, same) = one("eta_dot[1]", 2);
+    assert_eq!(status, OK);
+    assert!((same - jerk).abs() < 1e-6 * jerk.abs(), "{same} {jerk}");
+    for (name, order) in [("eta[1]", 3), ("eta[1]", 0), ("walker.mass", 1)] {
         assert_eq!(one(name, order).0, ERROR, "{name} order {order}");
         let error = fmu.log.last_error();
         assert!(error.contains(name), "{error}");
         assert!(error.contains("available"), "{error}");
     }
     assert_eq!(fmu.state(), State::StepComplete);
+
+    // Against central differences of the outputs 1 ms either side.
+    let names = ["eta_ddot[1]", "contact.force.z", "com.acceleration.y"];
+    let h = 1e-3;
+    fmu.step(h);
+    let rates = |fmu: &Fmu, order: i32| {
+        let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
+        let mut values = vec![f64::NAN; vrs.len()];
+        let orders = vec![order; vrs.len()];
+        let status = unsafe {
+            fmu::fmi2GetRealOutputDerivatives(
+                fmu.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                orders.as_ptr(),
+                values.as_mut_ptr(),
+            )
+        };
+        assert_eq!(status, OK, "{:?}", fmu.log.errors());
+        values
+    };
+    let before = fmu.get(&names);
+    fmu.step(h);
+    let (middle, first, second) = (fmu.get(&names), rates(&fmu, 1), rates(&fmu, 2));
+    fmu.step(h);
+    let after = fmu.get(&names);
+    for k in 0..names.len() {
+        let slope = (after[k] - before[k]) / (2.0 * h);
+        let curvature = (after[k] - 2.0 * middle[k] + before[k]) / (h * h);
+        let scale = |rate: f64| 1e-3 * (rate.abs() + 1e-6 * middle[k].abs());
+        assert!(
+            (first[k] - slope).abs() < scale(first[k]),
+            "{} {first:?} {slope}",
+            names[k]
+        );
+        assert!(
+            (second[k] - curvature).abs() < 10.0 * scale(second[k]),
+            "{} {second:?} {curvature}",
+            names[k]
+        );
+    }
 
     // Input derivatives are not accepted.
     let mass = vr("walker.mass");

@@ -137,6 +137,27 @@ impl<C: Clone, O> Inputs<C, O> {
         config
     }
 
+    /// `base` with every input that has input derivatives replaced by the
+    /// `order`-th time derivative (1 or 2) of its extrapolation at `t`:
+    /// `d1 + d2 (t - t_set)` and `d2`. Inputs without derivatives keep
+    /// their value in `base`.
+    pub fn rates_at(&self, order: usize, t: f64, base: C) -> C {
+        let mut config = base;
+        for (row, rates) in self.table.rows().iter().zip(&self.rates) {
+            if let Some((_, set)) = real_of(&row.access) {
+                let [d1, d2] = rates.derivative;
+                if d1 != 0.0 || d2 != 0.0 {
+                    let rate = match order {
+                        1 => d1 + d2 * (t - rates.anchor),
+                        _ => d2,
+                    };
+                    set(&mut config, rate);
+                }
+            }
+        }
+        config
+    }
+
     /// Appends every parameter and input value, and the input derivatives.
     pub(super) fn write(&self, out: &mut Writer) {
         let table = self.table;

@@ -4,7 +4,7 @@
 use super::fmu::Fmu;
 use super::model::FmuModel;
 use super::physics::{About, Physics};
-use super::variable::Variable;
+use super::variable::{Causality, ValueType, Variable};
 use crate::fmi::codec::Reader;
 use crate::fmi::description::{self, Spec};
 use std::fmt::Debug;
@@ -47,15 +47,25 @@ impl Debug for ModelKind {
 
 fn spec_of<P: Physics>(about: &About) -> Spec<'_> {
     let table = P::table();
+    let derivative_orders = table.derivative_orders(P::OUTPUT_RATE_ORDER);
+    // The capability flag is FMU-wide: the order every Real output honours.
+    let max_output_derivative_order = table
+        .variables()
+        .iter()
+        .zip(&derivative_orders)
+        .filter(|(v, _)| v.causality == Causality::Output && v.value_type == ValueType::Real)
+        .map(|(_, &order)| order)
+        .min()
+        .unwrap_or(0);
     Spec {
         name: P::NAME,
         description: about.description,
         can_interpolate_inputs: P::INTERPOLATES_INPUTS,
-        max_output_derivative_order: 2,
+        max_output_derivative_order,
         default_experiment: &about.default_experiment,
         variables: table.variables(),
         dependencies: table.dependencies(),
-        derivative_orders: table.derivative_orders(P::OUTPUT_RATE_ORDER),
+        derivative_orders,
     }
 }
 

@@ -389,6 +389,7 @@ impl Registered for Deck {
 impl Physics for Deck {
     const NAME: &'static str = MODEL_NAME;
     const INTERPOLATES_INPUTS: bool = true;
+    const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = DeckConfig;
     type Outputs = DeckFmuOutputs;
 
@@ -455,6 +456,17 @@ impl Physics for Deck {
             outputs: self.deck.outputs(),
             statistics: self.deck.statistics(),
         }
+    }
+
+    /// From [`MultiWalkerDeck::output_derivatives`], with the port loads
+    /// extrapolated as the deck integrates them.
+    fn output_rates(&self, _inputs: &InputsOf<Self>, order: i32) -> Option<DeckFmuOutputs> {
+        let index = usize::try_from(order).ok()?.checked_sub(1)?;
+        let rates = self.deck.output_derivatives();
+        Some(DeckFmuOutputs {
+            outputs: rates.get(index)?.clone(),
+            statistics: Statistics::default(),
+        })
     }
 
     fn write_state(&self, out: &mut Vec<u8>) {

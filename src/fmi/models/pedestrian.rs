@@ -363,6 +363,7 @@ impl Registered for Pedestrian {
 impl Physics for Pedestrian {
     const NAME: &'static str = MODEL_NAME;
     const INTERPOLATES_INPUTS: bool = true;
+    const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = PedestrianConfig;
     type Outputs = WalkerLoad;
 
@@ -425,6 +426,23 @@ impl Physics for Pedestrian {
 
     fn outputs(&self, inputs: &InputsOf<Self>) -> WalkerLoad {
         self.walker.outputs(&inputs.at(self.walker.time()).deck)
+    }
+
+    /// From [`ExternalWalker::output_derivatives`] for the deck motion as
+    /// extrapolated from the inputs; its third and fourth derivatives are the
+    /// first and second rates of the `deck.acceleration` inputs (zero
+    /// without input derivatives).
+    fn output_rates(&self, inputs: &InputsOf<Self>, order: i32) -> Option<WalkerLoad> {
+        let index = usize::try_from(order).ok()?.checked_sub(1)?;
+        let time = self.walker.time();
+        let now = inputs.at(time);
+        let still = PedestrianConfig {
+            deck: DeckMotion::default(),
+            ..now
+        };
+        let deck_rates = [1, 2].map(|k| inputs.rates_at(k, time, still).deck.acceleration);
+        let rates = self.walker.output_derivatives(&now.deck, &deck_rates);
+        rates.get(index).copied()
     }
 
     fn events(before: &O, after: &O, time: f64) -> Vec<String> {

@@ -75,16 +75,25 @@ fn every_unit_has_a_base_unit() {
 }
 
 #[test]
+fn every_model_declares_the_output_derivatives_of_every_real_output() {
+    for kind in models() {
+        let xml = (kind.model_description)();
+        assert!(
+            xml.contains("maxOutputDerivativeOrder=\"2\""),
+            "{}",
+            kind.name
+        );
+    }
+}
+
+#[test]
 fn walker_derivative_orders() {
     let orders = Walker::table().derivative_orders(Walker::OUTPUT_RATE_ORDER);
     let order = |name| orders[walker::by_name(name).unwrap().vr as usize];
-    assert_eq!(order("eta[2]"), 2);
-    assert_eq!(order("eta_dot[1]"), 1);
-    assert_eq!(order("eta_ddot[1]"), 0);
-    assert_eq!(order("contact.force.z"), 0);
-    assert_eq!(order("contact.point.y"), 2);
-    assert_eq!(order("com.position.z"), 2);
-    assert_eq!(order("com.velocity.x"), 1);
+    // maxOutputDerivativeOrder="2" holds for every Real output.
+    for variable in walker::outputs().filter(|v| v.value_type == ValueType::Real) {
+        assert_eq!(order(variable.name), 2, "{}", variable.name);
+    }
 }
 
 #[test]

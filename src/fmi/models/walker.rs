@@ -303,6 +303,7 @@ impl Registered for Walker {
 impl Physics for Walker {
     const NAME: &'static str = MODEL_NAME;
     const INTERPOLATES_INPUTS: bool = false;
+    const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = WalkerConfig;
     type Outputs = WalkerOutputs;
 
@@ -380,6 +381,16 @@ impl Physics for Walker {
             outputs: self.simulation.outputs(),
             statistics: self.simulation.statistics(),
         }
+    }
+
+    /// From [`Simulation::output_derivatives`]: right-sided at a foot change.
+    fn output_rates(&self, _inputs: &InputsOf<Self>, order: i32) -> Option<WalkerOutputs> {
+        let index = usize::try_from(order).ok()?.checked_sub(1)?;
+        let rates = self.simulation.output_derivatives();
+        Some(WalkerOutputs {
+            outputs: rates.get(index)?.clone(),
+            statistics: Statistics::default(),
+        })
     }
 
     fn events(before: &O, after: &O, time: f64) -> Vec<String> {
