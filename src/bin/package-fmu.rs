@@ -2,16 +2,17 @@
 //! another model of the library), or writes the generated documentation.
 //!
 //! ```text
-//! package-fmu [--model NAME] [--lib PATH] [--out PATH]
+//! package-fmu [--model NAME] [--lib PATH] [--out PATH] [--binary PLATFORM=PATH]...
 //!                                         write the .fmu of model NAME (default HsiWalker; also
 //!                                         HsiDeck, HsiPedestrian) from target/release/libhsi_walker.so
-//!                                         into target/fmu/NAME.fmu
+//!                                         into target/fmu/NAME.fmu, with libraries built for other
+//!                                         platforms (win64, darwin64), each checked
 //! package-fmu [--model NAME] --docs PATH  write documentation/index.html
 //! package-fmu --model-description PATH    write modelDescription.xml
 //! package-fmu --readme PATH               refresh the variable table in README.md
 //! ```
 
-use hsi_walker::fmi::{behaviour, description, package};
+use hsi_walker::fmi::{behaviour, binaries, description, package};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -23,7 +24,7 @@ fn target_dir() -> PathBuf {
 
 fn usage() -> ExitCode {
     eprintln!(
-        "usage: package-fmu [--model NAME] [--lib PATH] [--out PATH]\n       \
+        "usage: package-fmu [--model NAME] [--lib PATH] [--out PATH] [--binary PLATFORM=PATH]...\n       \
          package-fmu [--model NAME] --docs PATH\n       \
          package-fmu --model-description PATH\n       package-fmu --readme PATH"
     );
@@ -52,6 +53,7 @@ fn main() -> ExitCode {
         .join(package::cdylib_file_name());
     let mut kind = behaviour::by_name(description::MODEL_IDENTIFIER).expect("the walker");
     let mut out = None;
+    let mut added = Vec::new();
     let mut args = std::env::args_os().skip(1);
     while let Some(arg) = args.next() {
         let Some(value) = args.next().map(PathBuf::from) else {
@@ -60,6 +62,13 @@ fn main() -> ExitCode {
         match arg.to_str() {
             Some("--lib") => library = value,
             Some("--out") => out = Some(value),
+            Some("--binary") => match binaries::Added::parse(&value.to_string_lossy()) {
+                Ok(binary) => added.push(binary),
+                Err(e) => {
+                    eprintln!("package-fmu: {e}");
+                    return ExitCode::FAILURE;
+                }
+            },
             Some("--model") => {
                 let name = value.to_string_lossy();
                 let Some(found) = behaviour::by_name(&name) else {
@@ -92,7 +101,14 @@ fn main() -> ExitCode {
         }
     }
     let out = out.unwrap_or_else(|| target_dir().join("fmu").join(format!("{}.fmu", kind.name)));
-    match package::write_fmu_for(kind, &library, &out) {
+    let extra = match binaries::checked_entries(kind.name, &library, &added) {
+        Ok(extra) => extra,
+        Err(e) => {
+            eprintln!("package-fmu: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match package::write_fmu_with(kind, &library, extra, &out) {
         Ok(()) => {
             println!("{}", out.display());
             ExitCode::SUCCESS

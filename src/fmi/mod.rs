@@ -9,6 +9,7 @@
 //! variable table.
 
 pub mod behaviour;
+pub mod binaries;
 pub mod codec;
 pub mod coupling;
 pub mod description;

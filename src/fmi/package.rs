@@ -83,8 +83,21 @@ pub fn archive(library: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
 
 /// The `.fmu` archive of `kind` as bytes.
 pub fn archive_for(kind: &ModelKind, library: &[u8]) -> zip::result::ZipResult<Vec<u8>> {
+    archive_with(kind, library, Vec::new())
+}
+
+/// The `.fmu` archive of `kind` with `extra` entries (libraries of other
+/// platforms, named by [`crate::fmi::binaries::Platform::entry`]).
+pub fn archive_with(
+    kind: &ModelKind,
+    library: &[u8],
+    extra: Vec<(String, Vec<u8>)>,
+) -> zip::result::ZipResult<Vec<u8>> {
+    let mut entries = entries_for(kind, library);
+    entries.extend(extra);
+    entries.sort_by(|a, b| a.0.cmp(&b.0));
     let mut zip = ZipWriter::new(Cursor::new(Vec::new()));
-    for (name, bytes) in entries_for(kind, library) {
+    for (name, bytes) in entries {
         let mode = if name.starts_with("binaries/") {
             0o755
         } else {
@@ -110,13 +123,23 @@ pub fn write_fmu(library: &Path, out: &Path) -> std::io::Result<()> {
 
 /// Packages the shared library at `library` as the `.fmu` of `kind` at `out`.
 pub fn write_fmu_for(kind: &ModelKind, library: &Path, out: &Path) -> std::io::Result<()> {
+    write_fmu_with(kind, library, Vec::new(), out)
+}
+
+/// [`write_fmu_for`] with `extra` entries, as in [`archive_with`].
+pub fn write_fmu_with(
+    kind: &ModelKind,
+    library: &Path,
+    extra: Vec<(String, Vec<u8>)>,
+    out: &Path,
+) -> std::io::Result<()> {
     let bytes = std::fs::read(library).map_err(|e| {
         std::io::Error::new(
             e.kind(),
             format!("cannot read the shared library {}: {e}", library.display()),
         )
     })?;
-    let archive = archive_for(kind, &bytes).map_err(std::io::Error::other)?;
+    let archive = archive_with(kind, &bytes, extra).map_err(std::io::Error::other)?;
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir)?;
     }
