@@ -72,6 +72,7 @@ pub fn exported_names(data: &[u8]) -> Result<Vec<String>, String> {
         .ok_or("no dynamic symbol table (.dynsym)")?;
     let strings = linked_strings(&all, dynsym)?;
     b.slice(dynsym.offset, dynsym.size, "dynamic symbol table")?;
+    b.slice(strings.offset, strings.size, "dynamic string table")?;
     let mut names = Vec::new();
     for i in 0..dynsym.size / 24 {
         let at = dynsym.offset + i * 24;

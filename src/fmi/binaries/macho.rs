@@ -85,6 +85,8 @@ fn symbols(b: Bytes, command: u64) -> Result<Vec<String>, String> {
     let count = u64::from(b.u32(command + 12, "LC_SYMTAB")?);
     let strings = u64::from(b.u32(command + 16, "LC_SYMTAB")?);
     let strings_size = u64::from(b.u32(command + 20, "LC_SYMTAB")?);
+    b.slice(offset, 16 * count, "symbol table")?;
+    b.slice(strings, strings_size, "string table")?;
     let mut names = Vec::new();
     for i in 0..count {
         let at = offset + 16 * i;
