@@ -6,9 +6,12 @@
 //! [`framework`] (the model trait, the variable table whose rows carry
 //! their accessors, value storage and checks); and the glue every model
 //! shares: the standard's call table ([`state`]), the instance's live FMU
-//! states ([`saved_states`]), [`logging`], the byte [`codec`], the model description and documentation ([`description`])
-//! and the `.fmu` archive ([`package`]).
+//! states ([`saved_states`]), [`logging`], the byte [`codec`], the model
+//! description and documentation ([`description`]), the `.fmu` archive
+//! ([`package`]) and the checks of the shared libraries it holds
+//! ([`binaries`]).
 
+pub mod binaries;
 pub mod codec;
 pub mod description;
 pub mod exports;
