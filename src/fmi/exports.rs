@@ -267,8 +267,11 @@ fn loaded_model() -> Option<&'static ModelKind> {
 #[cfg(unix)]
 fn library_path() -> Option<std::path::PathBuf> {
     use std::os::unix::ffi::OsStrExt;
+    // A private item: an exported function's address may resolve to the
+    // same function of another FMU loaded earlier into the process.
+    static ANCHOR: u8 = 0;
     let mut info = std::mem::MaybeUninit::<libc::Dl_info>::uninit();
-    let address = fmi2Instantiate as *const libc::c_void;
+    let address = std::ptr::addr_of!(ANCHOR).cast::<libc::c_void>();
     // SAFETY: dladdr only looks the address up and fills `info`.
     if unsafe { libc::dladdr(address, info.as_mut_ptr()) } == 0 {
         return None;
