@@ -1,1159 +1,131 @@
-//! The FMI 2.0 C functions exported by the shared library: every function
-//! of the standard, including the Model Exchange ones (which report that
-//! this FMU is co-simulation only).
-//!
-//! Each function checks its pointers, turns arrays into slices and hands
-//! over to [`Instance::dispatch`], which enforces the state machine and
-//! catches panics, so no panic crosses the C boundary.
-//!
-//! The functions are `unsafe` because they trust the importer with what C
-//! cannot check, the FMI 2.0 standard's contract, which each function's
-//! `# Safety` section states for its arguments. Throughout, "a live
-//! instance" means a pointer returned by [`fmi2Instantiate`], not yet
-//! passed to [`fmi2FreeInstance`], and not in another call at the same time
-//! (the standard lets a master use an instance from one thread at a time).
-//! NULL instances and NULL arrays of non-zero length are refused with
-//! `fmi2Error`. An `fmi2FMUstate` is never dereferenced: it is looked up
-//! among the instance's live states, so a foreign or freed one is refused
-//! with `fmi2Error` too.
+//! The FMI 2.0 C functions, as a macro any crate can invoke for its own
+//! models: [`export_fmi2!`](crate::export_fmi2) expands to the 44
+//! `#[no_mangle]` functions of the standard, each a thin wrapper of its
+//! body in [`calls`], with `fmi2Instantiate` looking models up in the
+//! registry given. The library exports its own models (the `exports`
+//! feature, on by default); a crate shipping other models depends on it
+//! with `default-features = false`, so that the symbols exist once.
 
-#![allow(non_snake_case)]
+pub mod calls;
 
-use crate::fmi::framework::ModelKind;
-use crate::fmi::instance::{Failure, Instance, Outcome};
-use crate::fmi::logging::Logger;
-use crate::fmi::models;
-use crate::fmi::state::Call;
-use ::fmi::fmi2::binding::{
-    fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2EventInfo, fmi2FMUstate,
-    fmi2Integer, fmi2Real, fmi2Status, fmi2StatusKind, fmi2Status_fmi2Error, fmi2Status_fmi2OK,
-    fmi2String, fmi2Type, fmi2Type_fmi2CoSimulation, fmi2ValueReference,
-};
-use std::ffi::{c_char, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::OnceLock;
+/// Exports the FMI 2.0 C functions for the models of `$registry`, a
+/// `static` [`Registry`](crate::fmi::framework::Registry): defines the
+/// module `fmi2_functions` and re-exports its functions. Invoke it once
+/// per shared library, e.g. `hsi_walker::export_fmi2!(MODELS);` at the
+/// crate root.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($registry:expr) => {
+        static FMI2_REGISTRY: &$crate::fmi::framework::Registry = &$registry;
 
-const OK: fmi2Status = fmi2Status_fmi2OK;
+        /// The FMI 2.0 C functions of this library's models.
+        #[allow(non_snake_case)]
+        pub mod fmi2_functions {
+            use $crate::fmi::exports::calls::{self, types::*};
 
-/// A C string, if not NULL.
-///
-/// # Safety
-///
-/// `ptr` is NULL or points to a NUL-terminated string.
-unsafe fn text(ptr: *const c_char) -> Option<String> {
-    if ptr.is_null() {
-        None
-    } else {
-        // SAFETY: not NULL, and NUL-terminated by this function's contract.
-        let text = unsafe { CStr::from_ptr(ptr) };
-        Some(text.to_string_lossy().into_owned())
-    }
-}
+            /// `fmi2GetTypesPlatform`.
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+                calls::get_types_platform()
+            }
 
-/// `n` elements at `ptr`; NULL is refused unless `n == 0`.
-///
-/// # Safety
-///
-/// `ptr` is NULL or points to `n` initialised elements that nothing
-/// writes during `'a`.
-unsafe fn input<'a, T>(ptr: *const T, n: usize, what: &str) -> Result<&'a [T], Failure> {
-    if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        Err(Failure::Refused(format!("{what} is NULL but nvr = {n}")))
-    } else {
-        // SAFETY: not NULL, and `n` readable elements by this function's
-        // contract.
-        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-    }
-}
+            /// `fmi2GetVersion`.
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> *const c_char {
+                calls::get_version()
+            }
 
-/// `n` writable elements at `ptr`; NULL is refused unless `n == 0`.
-///
-/// # Safety
-///
-/// `ptr` is NULL or points to `n` initialised elements that nothing else
-/// reads or writes during `'a`.
-unsafe fn output<'a, T>(ptr: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Failure> {
-    if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(Failure::Refused(format!("{what} is NULL but nvr = {n}")))
-    } else {
-        // SAFETY: not NULL, and `n` writable elements used by nothing else,
-        // by this function's contract.
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
-}
+            /// `fmi2Instantiate` of a model of the registry.
+            ///
+            /// # Safety
+            ///
+            /// The contract of [`calls::instantiate`].
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(
+                instanceName: fmi2String,
+                fmuType: fmi2Type,
+                fmuGUID: fmi2String,
+                fmuResourceLocation: fmi2String,
+                functions: *const fmi2CallbackFunctions,
+                visible: fmi2Boolean,
+                loggingOn: fmi2Boolean,
+            ) -> fmi2Component {
+                // SAFETY: the caller's contract, passed on unchanged.
+                unsafe {
+                    calls::instantiate(
+                        super::FMI2_REGISTRY,
+                        instanceName,
+                        fmuType,
+                        fmuGUID,
+                        fmuResourceLocation,
+                        functions,
+                        visible,
+                        loggingOn,
+                    )
+                }
+            }
 
-/// A writable single value; NULL is refused.
-///
-/// # Safety
-///
-/// `ptr` is NULL or points to an initialised value that nothing else reads
-/// or writes during `'a`.
-unsafe fn target<'a, T>(ptr: *mut T, what: &str) -> Result<&'a mut T, Failure> {
-    // SAFETY: NULL or a valid, unshared value, by this function's contract.
-    unsafe { ptr.as_mut() }.ok_or_else(|| Failure::Refused(format!("{what} is NULL")))
-}
-
-/// The instance behind `c`, if not NULL.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance (see the module documentation).
-unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
-    // SAFETY: a live instance is a `Box<Instance>` made by `fmi2Instantiate`
-    // that no other call uses, by this function's contract.
-    unsafe { c.cast::<Instance>().as_mut() }
-}
-
-/// Runs `body` on the instance (NULL: `fmi2Error`).
-fn dispatch(
-    instance: Option<&mut Instance>,
-    call: Call,
-    body: impl FnOnce(&mut Instance) -> Outcome,
-) -> fmi2Status {
-    match instance {
-        Some(instance) => instance.dispatch(call, body),
-        None => fmi2Status_fmi2Error,
-    }
-}
-
-// ---------------------------------------------------------------------------
-// Inquire platform and version
-
-#[no_mangle]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
-    c"default".as_ptr()
-}
-
-#[no_mangle]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
-    c"2.0".as_ptr()
-}
-
-// ---------------------------------------------------------------------------
-// Creation, destruction, logging
-
-/// `fmi2Instantiate`.
-///
-/// # Safety
-///
-/// `instanceName`, `fmuGUID` and `fmuResourceLocation` are NULL or
-/// NUL-terminated strings; `functions` is NULL or points to callbacks whose
-/// `logger` and `componentEnvironment` stay valid until the instance is
-/// freed.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Instantiate(
-    instanceName: fmi2String,
-    fmuType: fmi2Type,
-    fmuGUID: fmi2String,
-    fmuResourceLocation: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    _visible: fmi2Boolean,
-    loggingOn: fmi2Boolean,
-) -> fmi2Component {
-    // SAFETY: NULL or a NUL-terminated string (the caller's contract).
-    let name = unsafe { text(instanceName) };
-    // SAFETY: as above.
-    let guid = unsafe { text(fmuGUID) };
-    // SAFETY: as above.
-    let resources = unsafe { text(fmuResourceLocation) };
-    // SAFETY: NULL or valid callbacks (the caller's contract).
-    let functions = unsafe { functions.as_ref() };
-    let created = catch_unwind(AssertUnwindSafe(|| {
-        instantiate(name, fmuType, guid, resources, functions, loggingOn != 0)
-    }));
-    match created {
-        Ok(Some(instance)) => Box::into_raw(instance) as fmi2Component,
-        _ => std::ptr::null_mut(),
-    }
-}
-
-fn instantiate(
-    name: Option<String>,
-    fmu_type: fmi2Type,
-    given: Option<String>,
-    resources: Option<String>,
-    functions: Option<&fmi2CallbackFunctions>,
-    logging_on: bool,
-) -> Option<Box<Instance>> {
-    // Without callbacks there is no way to report anything.
-    let functions = functions?;
-    let name = name.unwrap_or_default();
-    let logger = Logger::new(
-        functions.logger,
-        functions.componentEnvironment,
-        CString::new(name.replace('\0', " ")).unwrap_or_default(),
-        logging_on,
-    );
-    let refuse = |message: String| {
-        logger.status(fmi2Status_fmi2Error, &format!("fmi2Instantiate: {message}"));
-        None
+            $crate::export_fmi2!(@wrappers
+        fmi2FreeInstance => free_instance(c: fmi2Component);
+        fmi2SetDebugLogging => set_debug_logging(c: fmi2Component, loggingOn: fmi2Boolean, nCategories: usize, categories: *const fmi2String) -> fmi2Status;
+        fmi2SetupExperiment => setup_experiment(c: fmi2Component, toleranceDefined: fmi2Boolean, tolerance: fmi2Real, startTime: fmi2Real, stopTimeDefined: fmi2Boolean, stopTime: fmi2Real) -> fmi2Status;
+        fmi2EnterInitializationMode => enter_initialization_mode(c: fmi2Component) -> fmi2Status;
+        fmi2ExitInitializationMode => exit_initialization_mode(c: fmi2Component) -> fmi2Status;
+        fmi2Terminate => terminate(c: fmi2Component) -> fmi2Status;
+        fmi2Reset => reset(c: fmi2Component) -> fmi2Status;
+        fmi2GetReal => get_real(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status;
+        fmi2GetInteger => get_integer(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status;
+        fmi2GetBoolean => get_boolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status;
+        fmi2GetString => get_string(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status;
+        fmi2SetReal => set_real(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status;
+        fmi2SetInteger => set_integer(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status;
+        fmi2SetBoolean => set_boolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status;
+        fmi2SetString => set_string(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status;
+        fmi2GetFMUstate => get_fmu_state(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+        fmi2SetFMUstate => set_fmu_state(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status;
+        fmi2FreeFMUstate => free_fmu_state(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+        fmi2SerializedFMUstateSize => serialized_fmu_state_size(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status;
+        fmi2SerializeFMUstate => serialize_fmu_state(c: fmi2Component, FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status;
+        fmi2DeSerializeFMUstate => deserialize_fmu_state(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+        fmi2GetDirectionalDerivative => get_directional_derivative(c: fmi2Component, vUnknown_ref: *const fmi2ValueReference, nUnknown: usize, vKnown_ref: *const fmi2ValueReference, nKnown: usize, dvKnown: *const fmi2Real, dvUnknown: *mut fmi2Real) -> fmi2Status;
+        fmi2SetRealInputDerivatives => set_real_input_derivatives(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer, value: *const fmi2Real) -> fmi2Status;
+        fmi2GetRealOutputDerivatives => get_real_output_derivatives(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, order: *const fmi2Integer, value: *mut fmi2Real) -> fmi2Status;
+        fmi2DoStep => do_step(c: fmi2Component, currentCommunicationPoint: fmi2Real, communicationStepSize: fmi2Real, noSetFMUStatePriorToCurrentPoint: fmi2Boolean) -> fmi2Status;
+        fmi2CancelStep => cancel_step(c: fmi2Component) -> fmi2Status;
+        fmi2GetStatus => get_status(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
+        fmi2GetRealStatus => get_real_status(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status;
+        fmi2GetIntegerStatus => get_integer_status(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status;
+        fmi2GetBooleanStatus => get_boolean_status(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status;
+        fmi2GetStringStatus => get_string_status(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status;
+        fmi2EnterEventMode => enter_event_mode(c: fmi2Component) -> fmi2Status;
+        fmi2NewDiscreteStates => new_discrete_states(c: fmi2Component, fmi2eventInfo: *mut fmi2EventInfo) -> fmi2Status;
+        fmi2EnterContinuousTimeMode => enter_continuous_time_mode(c: fmi2Component) -> fmi2Status;
+        fmi2CompletedIntegratorStep => completed_integrator_step(c: fmi2Component, noSetFMUStatePriorToCurrentPoint: fmi2Boolean, enterEventMode: *mut fmi2Boolean, terminateSimulation: *mut fmi2Boolean) -> fmi2Status;
+        fmi2SetTime => set_time(c: fmi2Component, time: fmi2Real) -> fmi2Status;
+        fmi2SetContinuousStates => set_continuous_states(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status;
+        fmi2GetDerivatives => get_derivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status;
+        fmi2GetEventIndicators => get_event_indicators(c: fmi2Component, eventIndicators: *mut fmi2Real, ni: usize) -> fmi2Status;
+        fmi2GetContinuousStates => get_continuous_states(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status;
+        fmi2GetNominalsOfContinuousStates => get_nominals_of_continuous_states(c: fmi2Component, x_nominal: *mut fmi2Real, nx: usize) -> fmi2Status;
+            );
+        }
+        pub use self::fmi2_functions::*;
     };
-    if name.is_empty() {
-        return refuse("instanceName is NULL or empty".to_owned());
-    }
-    // The same library is packaged once per model, named after it: loaded
-    // as one model's binary it is that model; otherwise the GUID says which.
-    let loaded = loaded_model();
-    let kind = match (loaded, given.as_deref()) {
-        (Some(model), Some(guid)) => (guid == model.guid()).then_some(model),
-        (Some(_), None) => None,
-        (None, guid) => guid.and_then(models::by_guid),
+    (@wrappers $($name:ident => $body:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
+        $(
+            #[doc = concat!("`", stringify!($name), "`.")]
+            ///
+            /// # Safety
+            ///
+            #[doc = concat!("The contract of [`calls::", stringify!($body), "`].")]
+            #[no_mangle]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+                // SAFETY: the caller's contract, passed on unchanged.
+                unsafe { calls::$body($($arg),*) }
+            }
+        )*
     };
-    if fmu_type != fmi2Type_fmi2CoSimulation {
-        return refuse(format!(
-            "fmuType {fmu_type} is not supported: {} is a Co-Simulation FMU only \
-             (fmi2CoSimulation = {fmi2Type_fmi2CoSimulation})",
-            kind.or(loaded).map_or("this FMU", |k| k.name)
-        ));
-    }
-    let Some(kind) = kind else {
-        return refuse(guid_mismatch(given.as_deref(), loaded));
-    };
-    match Instance::new(logger, kind, resources.as_deref()) {
-        Ok(instance) => Some(Box::new(instance)),
-        Err((logger, message)) => {
-            logger.status(fmi2Status_fmi2Error, &format!("fmi2Instantiate: {message}"));
-            None
-        }
-    }
 }
 
-/// Why `given` names no model this library can instantiate: against the
-/// model whose binary was loaded, or (not loaded as a model's binary)
-/// against every model.
-fn guid_mismatch(given: Option<&str>, loaded: Option<&'static ModelKind>) -> String {
-    let quoted = given.map_or_else(|| "NULL".to_owned(), |g| format!("{g:?}"));
-    let Some(model) = loaded else {
-        let known = models::models()
-            .iter()
-            .map(|k| format!("{} {}", k.name, k.guid()))
-            .collect::<Vec<_>>()
-            .join(", ");
-        return format!(
-            "GUID {quoted} does not match the GUID of any model of this library ({known})"
-        );
-    };
-    let name = model.name;
-    let mut message = format!(
-        "GUID {quoted} does not match {name}'s GUID {}: the model description belongs to \
-         another version of {name}",
-        model.guid()
-    );
-    if let Some(other) = given.and_then(models::by_guid) {
-        message.push_str(&format!(
-            " (it is {}'s GUID: the importer loaded {name}'s binary with {}'s model description)",
-            other.name, other.name
-        ));
-    }
-    message
-}
-
-/// The model whose binary this library was loaded as: FMI names the binary
-/// after the model identifier (`binaries/<platform>/HsiDeck.so`). `None`
-/// when the file has no model's name (the library linked into a program).
-fn loaded_model() -> Option<&'static ModelKind> {
-    static LOADED: OnceLock<Option<&'static ModelKind>> = OnceLock::new();
-    *LOADED.get_or_init(|| {
-        let path = library_path()?;
-        models::by_name(path.file_stem()?.to_str()?)
-    })
-}
-
-/// The file this code was loaded from.
-#[cfg(unix)]
-fn library_path() -> Option<std::path::PathBuf> {
-    use std::os::unix::ffi::OsStrExt;
-    let mut info = std::mem::MaybeUninit::<libc::Dl_info>::uninit();
-    let address = fmi2Instantiate as *const libc::c_void;
-    // SAFETY: dladdr only looks the address up and fills `info`.
-    if unsafe { libc::dladdr(address, info.as_mut_ptr()) } == 0 {
-        return None;
-    }
-    // SAFETY: dladdr succeeded, so it filled `info`.
-    let info = unsafe { info.assume_init() };
-    if info.dli_fname.is_null() {
-        return None;
-    }
-    // SAFETY: a NUL-terminated path owned by the loader, valid while this
-    // code is loaded.
-    let path = unsafe { CStr::from_ptr(info.dli_fname) };
-    Some(std::ffi::OsStr::from_bytes(path.to_bytes()).into())
-}
-
-#[cfg(not(unix))]
-fn library_path() -> Option<std::path::PathBuf> {
-    None
-}
-
-/// `fmi2FreeInstance`: frees the instance and the FMU states it still has.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; it is not used after this call.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    // SAFETY: a live instance is the `Box<Instance>` that `fmi2Instantiate`
-    // leaked, given back exactly once (the caller's contract).
-    let instance = unsafe { Box::from_raw(c.cast::<Instance>()) };
-    let _ = catch_unwind(AssertUnwindSafe(|| drop(instance)));
-}
-
-/// `fmi2SetDebugLogging`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `categories` is NULL or holds `nCategories`
-/// pointers, each NULL or a NUL-terminated string.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
-    c: fmi2Component,
-    loggingOn: fmi2Boolean,
-    nCategories: usize,
-    categories: *const fmi2String,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetDebugLogging, |instance| {
-        // SAFETY: `categories` is NULL or holds `nCategories` elements (the
-        // caller's contract).
-        let pointers = unsafe { input(categories, nCategories, "categories[]") }?;
-        let mut names = Vec::with_capacity(pointers.len());
-        for (i, &p) in pointers.iter().enumerate() {
-            // SAFETY: each entry is NULL or a NUL-terminated string (the
-            // caller's contract).
-            let name = unsafe { text(p) };
-            names.push(name.ok_or_else(|| format!("categories[{i}] is NULL"))?);
-        }
-        let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        instance.set_debug_logging(loggingOn != 0, &names)
-    })
-}
-
-// ---------------------------------------------------------------------------
-// Initialization, termination, reset
-
-/// `fmi2SetupExperiment`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetupExperiment(
-    c: fmi2Component,
-    toleranceDefined: fmi2Boolean,
-    tolerance: fmi2Real,
-    startTime: fmi2Real,
-    stopTimeDefined: fmi2Boolean,
-    stopTime: fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetupExperiment, |instance| {
-        instance.setup_experiment(
-            (toleranceDefined != 0).then_some(tolerance),
-            startTime,
-            (stopTimeDefined != 0).then_some(stopTime),
-        )
-    })
-}
-
-/// `fmi2EnterInitializationMode`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(
-        instance,
-        Call::EnterInitializationMode,
-        Instance::enter_initialization_mode,
-    )
-}
-
-/// `fmi2ExitInitializationMode`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(
-        instance,
-        Call::ExitInitializationMode,
-        Instance::exit_initialization_mode,
-    )
-}
-
-/// `fmi2Terminate`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::Terminate, Instance::terminate)
-}
-
-/// `fmi2Reset`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::Reset, Instance::reset)
-}
-
-// ---------------------------------------------------------------------------
-// Getting and setting variable values
-
-/// `fmi2GetReal`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetReal, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
-        let values = unsafe { output(value, nvr, "value[]") }?;
-        instance.get_real(vrs, values)
-    })
-}
-
-/// `fmi2GetInteger`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetInteger, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
-        let values = unsafe { output(value, nvr, "value[]") }?;
-        instance.get_integer(vrs, values)
-    })
-}
-
-/// `fmi2GetBoolean`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetBoolean, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
-        let values = unsafe { output(value, nvr, "value[]") }?;
-        let mut flags = vec![false; nvr];
-        let status = instance.get_boolean(vrs, &mut flags)?;
-        for (out, flag) in values.iter_mut().zip(flags) {
-            *out = fmi2Boolean::from(flag);
-        }
-        Ok(status)
-    })
-}
-
-/// There are no String variables: names what a value reference is instead.
-fn no_string_variable(kind: &ModelKind, vr: fmi2ValueReference) -> Failure {
-    let what = match kind.variable(vr) {
-        Some(var) => format!(
-            "value reference {vr} is {}, {} variable",
-            var.name,
-            var.value_type.with_article()
-        ),
-        None => format!("unknown value reference {vr}"),
-    };
-    Failure::Refused(format!("{what}; this FMU has no String variables"))
-}
-
-/// `fmi2GetString` (there are no String variables).
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetString, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
-        unsafe { output(value, nvr, "value[]") }?;
-        match vrs.first() {
-            Some(&first) => Err(no_string_variable(instance.kind(), first)),
-            None => Ok(OK),
-        }
-    })
-}
-
-/// `fmi2SetReal`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetReal, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
-        let values = unsafe { input(value, nvr, "value[]") }?;
-        instance.set_real(vrs, values)
-    })
-}
-
-/// `fmi2SetInteger`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetInteger, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
-        unsafe { input(value, nvr, "value[]") }?;
-        instance.set_integer(vrs)
-    })
-}
-
-/// `fmi2SetBoolean`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetBoolean, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
-        let values: Vec<bool> = unsafe { input(value, nvr, "value[]") }?
-            .iter()
-            .map(|&v| v != 0)
-            .collect();
-        instance.set_boolean(vrs, &values)
-    })
-}
-
-/// `fmi2SetString` (there are no String variables).
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `value` are NULL or hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetString, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
-        unsafe { input(value, nvr, "value[]") }?;
-        match vrs.first() {
-            Some(&first) => Err(no_string_variable(instance.kind(), first)),
-            None => Ok(OK),
-        }
-    })
-}
-
-// ---------------------------------------------------------------------------
-// FMU state
-
-/// `fmi2GetFMUstate`: a new state if `*FMUstate` is NULL, else the
-/// instance's live state `*FMUstate` overwritten.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `FMUstate` is NULL or points to a writable `fmi2FMUstate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(
-    c: fmi2Component,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetFmuState, |instance| {
-        // SAFETY: `FMUstate` is NULL or valid for one value (the caller's contract).
-        let slot = unsafe { target(FMUstate, "FMUstate") }?;
-        *slot = instance.get_fmu_state(*slot)?;
-        Ok(OK)
-    })
-}
-
-/// `fmi2SetFMUstate` of one of the instance's live states.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetFmuState, |instance| {
-        instance.set_fmu_state(FMUstate)
-    })
-}
-
-/// `fmi2FreeFMUstate` of one of the instance's live states.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `FMUstate` is NULL or points to a writable `fmi2FMUstate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(
-    c: fmi2Component,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::FreeFmuState, |instance| {
-        // SAFETY: `FMUstate` is NULL or valid for one value (the caller's contract).
-        let slot = unsafe { target(FMUstate, "FMUstate") }?;
-        if slot.is_null() {
-            return Ok(OK);
-        }
-        instance.free_fmu_state(*slot)?;
-        *slot = std::ptr::null_mut();
-        Ok(OK)
-    })
-}
-
-/// `fmi2SerializedFMUstateSize`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `size` is NULL or points to a writable `size_t`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    size: *mut usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SerializedFmuStateSize, |instance| {
-        // SAFETY: `size` is NULL or valid for one value (the caller's contract).
-        let size = unsafe { target(size, "size") }?;
-        *size = instance.serialize_fmu_state(FMUstate)?.len();
-        Ok(OK)
-    })
-}
-
-/// `fmi2SerializeFMUstate`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `serializedState` is NULL or holds `size` writable bytes.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: fmi2Component,
-    FMUstate: fmi2FMUstate,
-    serializedState: *mut fmi2Byte,
-    size: usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SerializeFmuState, |instance| {
-        let bytes = instance.serialize_fmu_state(FMUstate)?;
-        if size < bytes.len() {
-            return Err(format!(
-                "the buffer of {size} bytes is too small: the state needs {} bytes \
-                 (fmi2SerializedFMUstateSize)",
-                bytes.len()
-            )
-            .into());
-        }
-        // SAFETY: `serializedState` is NULL or holds `size` >= `bytes.len()`
-        // writable bytes (the caller's contract).
-        let buffer =
-            unsafe { output(serializedState.cast::<u8>(), bytes.len(), "serializedState") }?;
-        buffer.copy_from_slice(&bytes);
-        Ok(OK)
-    })
-}
-
-/// `fmi2DeSerializeFMUstate`: into a new state if `*FMUstate` is NULL,
-/// else into the instance's live state `*FMUstate`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `serializedState` is NULL or holds `size`
-/// bytes; `FMUstate` is
-/// NULL or points to a writable `fmi2FMUstate`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: fmi2Component,
-    serializedState: *const fmi2Byte,
-    size: usize,
-    FMUstate: *mut fmi2FMUstate,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::DeSerializeFmuState, |instance| {
-        // SAFETY: `serializedState` is NULL or holds `size` elements (the caller's contract).
-        let bytes = unsafe { input(serializedState.cast::<u8>(), size, "serializedState") }?;
-        // SAFETY: `FMUstate` is NULL or valid for one value (the caller's contract).
-        let slot = unsafe { target(FMUstate, "FMUstate") }?;
-        *slot = instance.deserialize_fmu_state(bytes, *slot)?;
-        Ok(OK)
-    })
-}
-
-/// `fmi2GetDirectionalDerivative`: not provided.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the arrays are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetDirectionalDerivative, |_| {
-        Err(
-            "directional derivatives are not provided (providesDirectionalDerivative is false)"
-                .into(),
-        )
-    })
-}
-
-// ---------------------------------------------------------------------------
-// Co-simulation
-
-/// `fmi2SetRealInputDerivatives`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `order` and `value` are NULL or
-/// hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    order: *const fmi2Integer,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetRealInputDerivatives, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `order` is NULL or holds `nvr` elements (the caller's contract).
-        let orders = unsafe { input(order, nvr, "order[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` elements (the caller's contract).
-        let values = unsafe { input(value, nvr, "value[]") }?;
-        instance.set_input_derivatives(vrs, orders, values)
-    })
-}
-
-/// `fmi2GetRealOutputDerivatives`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `vr` and `order` and `value` are NULL or
-/// hold `nvr` elements.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    order: *const fmi2Integer,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetRealOutputDerivatives, |instance| {
-        // SAFETY: `vr` is NULL or holds `nvr` elements (the caller's contract).
-        let vrs = unsafe { input(vr, nvr, "vr[]") }?;
-        // SAFETY: `order` is NULL or holds `nvr` elements (the caller's contract).
-        let orders = unsafe { input(order, nvr, "order[]") }?;
-        // SAFETY: `value` is NULL or holds `nvr` writable elements (the caller's contract).
-        let values = unsafe { output(value, nvr, "value[]") }?;
-        instance.get_output_derivatives(vrs, orders, values)
-    })
-}
-
-/// `fmi2DoStep`: computes the whole step before it returns.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DoStep(
-    c: fmi2Component,
-    currentCommunicationPoint: fmi2Real,
-    communicationStepSize: fmi2Real,
-    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::DoStep, |instance| {
-        instance.do_step(currentCommunicationPoint, communicationStepSize)
-    })
-}
-
-/// `fmi2CancelStep`: never allowed (no step is ever in progress).
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::CancelStep, never_reached)
-}
-
-/// `fmi2GetStatus`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Status`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Status,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetStatus, |instance| {
-        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
-        unsafe { target(value, "value") }?;
-        instance.get_status(s)
-    })
-}
-
-/// `fmi2GetRealStatus`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Real`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetRealStatus, |instance| {
-        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
-        let value = unsafe { target(value, "value") }?;
-        let (status, v) = instance.get_real_status(s)?;
-        if status == OK {
-            *value = v;
-        }
-        Ok(status)
-    })
-}
-
-/// `fmi2GetIntegerStatus`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Integer`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetIntegerStatus, |instance| {
-        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
-        unsafe { target(value, "value") }?;
-        instance.get_integer_status(s)
-    })
-}
-
-/// `fmi2GetBooleanStatus`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2Boolean`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetBooleanStatus, |instance| {
-        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
-        let value = unsafe { target(value, "value") }?;
-        let (status, v) = instance.get_boolean_status(s)?;
-        if status == OK {
-            *value = fmi2Boolean::from(v);
-        }
-        Ok(status)
-    })
-}
-
-/// `fmi2GetStringStatus`.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; `value` is NULL or points to a writable `fmi2String`.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetStringStatus, |instance| {
-        // SAFETY: `value` is NULL or valid for one value (the caller's contract).
-        unsafe { target(value, "value") }?;
-        instance.get_string_status(s)
-    })
-}
-
-/// The body of a call that no state allows (`fmi2CancelStep` and the Model
-/// Exchange functions, see [`Call::never_allowed`]): the state machine
-/// answers before it would run.
-fn never_reached(_: &mut Instance) -> Outcome {
-    Err(Failure::Failed(
-        "this call is not allowed in any state of this FMU".to_owned(),
-    ))
-}
-
-// ---------------------------------------------------------------------------
-// Model Exchange: not supported (the symbols exist and report it).
-
-/// `fmi2EnterEventMode` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::EnterEventMode, never_reached)
-}
-
-/// `fmi2NewDiscreteStates` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2NewDiscreteStates(
-    c: fmi2Component,
-    _fmi2eventInfo: *mut fmi2EventInfo,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::NewDiscreteStates, never_reached)
-}
-
-/// `fmi2EnterContinuousTimeMode` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::EnterContinuousTimeMode, never_reached)
-}
-
-/// `fmi2CompletedIntegratorStep` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
-    c: fmi2Component,
-    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
-    _enterEventMode: *mut fmi2Boolean,
-    _terminateSimulation: *mut fmi2Boolean,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::CompletedIntegratorStep, never_reached)
-}
-
-/// `fmi2SetTime` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetTime, never_reached)
-}
-
-/// `fmi2SetContinuousStates` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetContinuousStates(
-    c: fmi2Component,
-    _x: *const fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::SetContinuousStates, never_reached)
-}
-
-/// `fmi2GetDerivatives` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDerivatives(
-    c: fmi2Component,
-    _derivatives: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetDerivatives, never_reached)
-}
-
-/// `fmi2GetEventIndicators` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetEventIndicators(
-    c: fmi2Component,
-    _eventIndicators: *mut fmi2Real,
-    _ni: usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetEventIndicators, never_reached)
-}
-
-/// `fmi2GetContinuousStates` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetContinuousStates(
-    c: fmi2Component,
-    _x: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetContinuousStates, never_reached)
-}
-
-/// `fmi2GetNominalsOfContinuousStates` (Model Exchange): refused.
-///
-/// # Safety
-///
-/// `c` is NULL or a live instance; the other arguments are not used.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
-    c: fmi2Component,
-    _x_nominal: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    // SAFETY: `c` is NULL or a live instance (the caller's contract).
-    let instance = unsafe { instance(c) };
-    dispatch(instance, Call::GetNominalsOfContinuousStates, never_reached)
-}
+#[cfg(feature = "exports")]
+crate::export_fmi2!(crate::fmi::models::REGISTRY);

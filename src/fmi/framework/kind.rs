@@ -1,5 +1,6 @@
 //! [`ModelKind`]: the static side of a model (its name, description,
-//! GUID and how to make an instance), as the registry lists it.
+//! GUID and how to make an instance), and the [`Registry`] of the models
+//! one shared library offers.
 
 use super::fmu::Fmu;
 use super::model::FmuModel;
@@ -114,5 +115,31 @@ impl ModelKind {
     /// The variable with value reference `vr`.
     pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
         (self.variables)().get(vr as usize)
+    }
+}
+
+/// The models one shared library offers, found by GUID or name.
+#[derive(Debug)]
+pub struct Registry {
+    models: &'static [&'static ModelKind],
+}
+
+impl Registry {
+    pub const fn new(models: &'static [&'static ModelKind]) -> Self {
+        Self { models }
+    }
+
+    pub fn models(&self) -> &'static [&'static ModelKind] {
+        self.models
+    }
+
+    /// The model whose GUID is `guid`.
+    pub fn by_guid(&self, guid: &str) -> Option<&'static ModelKind> {
+        self.models.iter().copied().find(|kind| kind.guid() == guid)
+    }
+
+    /// The model called `name`.
+    pub fn by_name(&self, name: &str) -> Option<&'static ModelKind> {
+        self.models.iter().copied().find(|kind| kind.name == name)
     }
 }

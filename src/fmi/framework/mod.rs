@@ -14,7 +14,7 @@ pub mod variable;
 
 pub use checks::{check_range, check_tolerance, Phase};
 pub use inputs::Inputs;
-pub use kind::{ModelKind, Registered};
+pub use kind::{ModelKind, Registered, Registry};
 pub use model::{FmuModel, ModelBox, SetReport};
 pub use physics::{About, InputsOf, Physics};
 pub use table::{axis, read, Row, Table};

@@ -9,21 +9,27 @@ pub mod pedestrian;
 pub mod rows;
 pub mod walker;
 
-use crate::fmi::framework::{ModelKind, Row};
+use crate::fmi::framework::{ModelKind, Registry, Row};
+
+/// Every model of the library: the monolithic walker first.
+static MODELS: [&ModelKind; 3] = [&walker::WALKER, &deck::DECK, &pedestrian::PEDESTRIAN];
+
+/// What the library's `fmi2Instantiate` offers.
+pub static REGISTRY: Registry = Registry::new(&MODELS);
 
 /// Every model of the library: the monolithic walker first.
 pub fn models() -> [&'static ModelKind; 3] {
-    [&walker::WALKER, &deck::DECK, &pedestrian::PEDESTRIAN]
+    MODELS
 }
 
 /// The model whose GUID is `guid`.
 pub fn by_guid(guid: &str) -> Option<&'static ModelKind> {
-    models().into_iter().find(|kind| kind.guid() == guid)
+    REGISTRY.by_guid(guid)
 }
 
 /// The model called `name`.
 pub fn by_name(name: &str) -> Option<&'static ModelKind> {
-    models().into_iter().find(|kind| kind.name == name)
+    REGISTRY.by_name(name)
 }
 
 /// An integrator work counter.
