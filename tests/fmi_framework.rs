@@ -1,9 +1,11 @@
 //! A minimal model on the framework: a decaying quantity x(t) = x0 e^(-t/tau)
-//! declared in a few rows, described, instantiated and stepped.
+//! declared in a few rows, described, instantiated, stepped and saved, with
+//! the framework's defaults for everything else (description texts, input
+//! hand-over, the codec of a state of a few Reals).
 
+use hsi_walker::fmi::codec::{Reader, Writer};
 use hsi_walker::fmi::framework::fmu::Fmu;
 use hsi_walker::fmi::framework::*;
-use hsi_walker::physics::{ParamError, SolverOptions, StateError};
 use std::sync::LazyLock;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,38 +40,18 @@ static TABLE: LazyLock<Table<Config, f64>> = LazyLock::new(|| {
 });
 static KIND: ModelKind = ModelKind::of::<Decay>();
 
-impl Registered for Decay {
-    fn kind() -> &'static ModelKind {
-        &KIND
-    }
-}
-
 impl Physics for Decay {
     const NAME: &'static str = "Decay";
-    const INTERPOLATES_INPUTS: bool = false;
     type Config = Config;
     type Outputs = f64;
     fn table() -> &'static Table<Config, f64> {
         &TABLE
-    }
-    fn about() -> About {
-        let text = String::new;
-        About {
-            description: "Exponential decay",
-            default_experiment: text(),
-            title: text(),
-            documentation: text(),
-            resources_readme: text(),
-        }
     }
     fn build(config: &Config, _: SolverOptions) -> Result<Self, ParamError> {
         Ok(Self {
             config: *config,
             t: 0.0,
         })
-    }
-    fn apply(&mut self, _: &Config, _: &Config) -> Result<Vec<String>, String> {
-        Ok(Vec::new())
     }
     fn advance_to(&mut self, t: f64) -> Result<(), String> {
         self.t = t;
@@ -81,12 +63,8 @@ impl Physics for Decay {
     fn outputs(&self, _: &InputsOf<Self>) -> f64 {
         self.config.x0 * (-self.t / self.config.tau).exp()
     }
-    fn write_state(&self, out: &mut Vec<u8>) {
-        out.extend(self.t.to_le_bytes())
-    }
-    fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        self.t = f64::from_le_bytes(bytes.try_into().expect("8 bytes"));
-        Ok(())
+    fn plain_state(&mut self) -> Vec<&mut f64> {
+        vec![&mut self.t]
     }
 }
 
@@ -106,4 +84,25 @@ fn a_minimal_model_is_described_and_steps() {
     let mut x = [0.0];
     model.get_reals(&[2], &mut x).unwrap();
     assert_eq!(x[0], 3.0 * (-2.0f64).exp());
+}
+
+#[test]
+fn the_default_codec_restores_a_plain_state_and_refuses_a_damaged_one() {
+    let mut model = Fmu::<Decay>::new().unwrap();
+    model.advance_to(1.5).unwrap();
+    let mut out = Writer::new();
+    model.write(&mut out);
+    let bytes = out.into_bytes();
+    let restored = Fmu::<Decay>::read(&mut Reader::new(&bytes)).unwrap();
+    assert_eq!(restored.time(), 1.5);
+
+    let mut physics = Decay::build(TABLE.start(), SolverOptions::default()).unwrap();
+    let mut state = Vec::new();
+    physics.write_state(&mut state);
+    assert_eq!(state, 0.0f64.to_le_bytes());
+    assert!(physics.read_state(&state[..7]).is_err());
+    assert!(physics.read_state(&[state.as_slice(), &[0]].concat()).is_err());
+    assert!(physics.read_state(&f64::NAN.to_le_bytes()).is_err());
+    physics.read_state(&2.5f64.to_le_bytes()).unwrap();
+    assert_eq!(physics.time(), 2.5);
 }

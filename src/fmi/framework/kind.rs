@@ -64,8 +64,10 @@ fn describe<P: Physics>(guid: &str) -> String {
     description::fill(&spec_of::<P>(&P::about()), guid)
 }
 
-fn model_description<P: Registered>() -> String {
-    describe::<P>(P::kind().guid())
+/// The description filled with its GUID (computed here, so that a model
+/// needs no static of its own to be described).
+fn model_description<P: Physics>() -> String {
+    describe::<P>(&description::guid_of_description(&describe::<P>("")))
 }
 
 fn documentation<P: Physics>() -> String {
@@ -91,7 +93,7 @@ fn variables<P: Physics>() -> &'static [Variable] {
 
 impl ModelKind {
     /// The model with physics `P`.
-    pub const fn of<P: Registered>() -> Self {
+    pub const fn of<P: Physics>() -> Self {
         Self {
             name: P::NAME,
             model_description: model_description::<P>,

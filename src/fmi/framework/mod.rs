@@ -17,5 +17,7 @@ pub use inputs::Inputs;
 pub use kind::{ModelKind, Registered, Registry};
 pub use model::{FmuModel, ModelBox, SetReport};
 pub use physics::{About, InputsOf, Physics};
+// What the `Physics` signatures name, so that a model needs one import.
+pub use crate::physics::{ParamError, SolverOptions, StateError};
 pub use table::{axis, read, Row, Table};
 pub use variable::{Bound, Causality, Initial, Range, Start, ValueType, Variability, Variable};
