@@ -101,7 +101,8 @@ fn the_default_codec_restores_a_plain_state_and_refuses_a_damaged_one() {
     physics.write_state(&mut state);
     assert_eq!(state, 0.0f64.to_le_bytes());
     assert!(physics.read_state(&state[..7]).is_err());
-    assert!(physics.read_state(&[state.as_slice(), &[0]].concat()).is_err());
+    let longer = [state.as_slice(), &[0]].concat();
+    assert!(physics.read_state(&longer).is_err());
     assert!(physics.read_state(&f64::NAN.to_le_bytes()).is_err());
     physics.read_state(&2.5f64.to_le_bytes()).unwrap();
     assert_eq!(physics.time(), 2.5);
