@@ -1,5 +1,6 @@
 //! [`ModelKind`]: the static side of a model (its name, description,
-//! GUID and how to make an instance), as the registry lists it.
+//! GUID and how to make an instance), and the [`Registry`] of the models
+//! one shared library offers.
 
 use super::fmu::Fmu;
 use super::model::FmuModel;
@@ -73,8 +74,10 @@ fn describe<P: Physics>(guid: &str) -> String {
     description::fill(&spec_of::<P>(&P::about()), guid)
 }
 
-fn model_description<P: Registered>() -> String {
-    describe::<P>(P::kind().guid())
+/// The description filled with its GUID (computed here, so that a model
+/// needs no static of its own to be described).
+fn model_description<P: Physics>() -> String {
+    describe::<P>(&description::guid_of_description(&describe::<P>("")))
 }
 
 fn documentation<P: Physics>() -> String {
@@ -100,7 +103,7 @@ fn variables<P: Physics>() -> &'static [Variable] {
 
 impl ModelKind {
     /// The model with physics `P`.
-    pub const fn of<P: Registered>() -> Self {
+    pub const fn of<P: Physics>() -> Self {
         Self {
             name: P::NAME,
             model_description: model_description::<P>,
@@ -124,5 +127,31 @@ impl ModelKind {
     /// The variable with value reference `vr`.
     pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
         (self.variables)().get(vr as usize)
+    }
+}
+
+/// The models one shared library offers, found by GUID or name.
+#[derive(Debug)]
+pub struct Registry {
+    models: &'static [&'static ModelKind],
+}
+
+impl Registry {
+    pub const fn new(models: &'static [&'static ModelKind]) -> Self {
+        Self { models }
+    }
+
+    pub fn models(&self) -> &'static [&'static ModelKind] {
+        self.models
+    }
+
+    /// The model whose GUID is `guid`.
+    pub fn by_guid(&self, guid: &str) -> Option<&'static ModelKind> {
+        self.models.iter().copied().find(|kind| kind.guid() == guid)
+    }
+
+    /// The model called `name`.
+    pub fn by_name(&self, name: &str) -> Option<&'static ModelKind> {
+        self.models.iter().copied().find(|kind| kind.name == name)
     }
 }

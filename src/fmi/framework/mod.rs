@@ -14,8 +14,10 @@ pub mod variable;
 
 pub use checks::{check_range, check_tolerance, Phase};
 pub use inputs::Inputs;
-pub use kind::{ModelKind, Registered};
+pub use kind::{ModelKind, Registered, Registry};
 pub use model::{FmuModel, ModelBox, SetReport};
 pub use physics::{About, InputsOf, Physics};
+// What the `Physics` signatures name, so that a model needs one import.
+pub use crate::physics::{ParamError, SolverOptions, StateError};
 pub use table::{axis, read, Row, Table};
 pub use variable::{Bound, Causality, Initial, Range, Start, ValueType, Variability, Variable};
