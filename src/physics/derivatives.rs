@@ -18,9 +18,8 @@
 
 use crate::physics::engine::{Engine, Instant};
 use crate::physics::error::SimError;
-use crate::physics::outputs::{deck_outputs, walker_outputs};
+use crate::physics::outputs::{deck_outputs, walker_outputs, Outputs};
 use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
-use crate::physics::simulation::Outputs;
 
 /// Offsets of the first and second differences, in units of the time scale.
 const FIRST_OFFSET: f64 = 1e-5;

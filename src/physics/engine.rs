@@ -16,11 +16,10 @@ use crate::physics::deck::{ModalDeck, ModeSample};
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
 use crate::physics::integrator::{
-    accepted, attempt_step, Stages, Statistics, StepControl, Stepper,
+    accepted, attempt_step, SolverOptions, Stages, Statistics, StepControl, Stepper,
 };
 use crate::physics::loads::{ActiveWalker, Loading, Report, Scratch};
 use crate::physics::ports::{PortLoad, Ports};
-use crate::physics::simulation::SolverOptions;
 use crate::physics::walker::{validate_mass, Walker, WalkerOnDeck};
 use nalgebra::Vector3;
 

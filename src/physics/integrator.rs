@@ -8,7 +8,7 @@
 //! dense output lets a co-simulation step end inside an integrator step.
 
 use crate::codec::{Reader, Writer};
-use crate::physics::error::{SimError, StateError};
+use crate::physics::error::{ParamError, SimError, StateError};
 
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
@@ -205,6 +205,39 @@ pub fn step_factor(error: f64, after_rejection: bool) -> f64 {
         factor.min(1.0)
     } else {
         factor
+    }
+}
+
+/// Integrator settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// Relative tolerance of the local error, measured against the largest
+    /// magnitude each modal coordinate has reached.
+    pub tolerance: f64,
+}
+
+impl SolverOptions {
+    pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+
+    /// Refuses a tolerance the error control cannot work with.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0 {
+            Ok(())
+        } else {
+            Err(ParamError::new(
+                "tolerance",
+                self.tolerance,
+                "finite, > 0 and < 1",
+            ))
+        }
+    }
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            tolerance: Self::DEFAULT_TOLERANCE,
+        }
     }
 }
 

@@ -22,9 +22,10 @@ use crate::physics::derivatives::deck_derivatives;
 use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
+use crate::physics::integrator::{SolverOptions, Statistics};
+use crate::physics::outputs::Outputs;
 use crate::physics::outputs::{deck_outputs, walker_outputs};
 pub use crate::physics::ports::{DeckOutputs, PortLoad, PortOutputs, SurfaceMotion};
-use crate::physics::simulation::{Outputs, SolverOptions, Statistics};
 use crate::physics::walker::WalkerOnDeck;
 use crate::physics::walker::WalkerSetup;
 

@@ -5,8 +5,35 @@ use crate::physics::coupled::{com_position, com_velocity, convective_acceleratio
 use crate::physics::deck::ModeSample;
 use crate::physics::engine::{Engine, Instant};
 use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
-use crate::physics::simulation::Outputs;
 use nalgebra::Vector3;
+
+/// Everything the model reports at the current instant.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Outputs {
+    /// Modal amplitudes `eta` (m, or rad for a rotation mode).
+    pub eta: Vec<f64>,
+    /// `eta'`.
+    pub eta_dot: Vec<f64>,
+    /// `eta''`, eq. (14).
+    pub eta_ddot: Vec<f64>,
+    /// Force of the walker on the deck, eq. (9) (N); zero while the stance
+    /// foot is off the deck or before the walker starts.
+    pub contact_force: [f64; 3],
+    /// Stance foot `r_i` (m).
+    pub contact_point: [f64; 2],
+    /// COM position `x_m`, eq. (6) (m).
+    pub com_position: [f64; 3],
+    /// COM velocity `x_m'`, eq. (10) (m/s).
+    pub com_velocity: [f64; 3],
+    /// COM acceleration `x_m''`, eq. (11) (m/s^2).
+    pub com_acceleration: [f64; 3],
+    /// Step index `i` (0 during the first step and before the start).
+    pub step_index: u64,
+    /// Whether the stance foot stands on the deck.
+    pub on_deck: bool,
+    /// Whether the walker has started (`t >= t0`).
+    pub walking: bool,
+}
 
 /// The outputs of walker `j` at `instant`.
 pub fn walker_outputs(engine: &Engine, instant: &Instant, j: usize) -> Outputs {

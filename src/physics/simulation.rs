@@ -7,72 +7,12 @@ use crate::physics::derivatives::walker_derivatives;
 use crate::physics::engine::Engine;
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
-pub use crate::physics::integrator::Statistics;
+pub use crate::physics::integrator::{SolverOptions, Statistics};
 use crate::physics::outputs::walker_outputs;
+pub use crate::physics::outputs::Outputs;
 use crate::physics::walker::Step;
 use crate::physics::walker::WalkerOnDeck;
 pub use crate::physics::walker::WalkerSetup;
-
-/// Integrator settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SolverOptions {
-    /// Relative tolerance of the local error, measured against the largest
-    /// magnitude each modal coordinate has reached.
-    pub tolerance: f64,
-}
-
-impl SolverOptions {
-    pub const DEFAULT_TOLERANCE: f64 = 1e-8;
-
-    /// Refuses a tolerance the error control cannot work with.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        if self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0 {
-            Ok(())
-        } else {
-            Err(ParamError::new(
-                "tolerance",
-                self.tolerance,
-                "finite, > 0 and < 1",
-            ))
-        }
-    }
-}
-
-impl Default for SolverOptions {
-    fn default() -> Self {
-        Self {
-            tolerance: Self::DEFAULT_TOLERANCE,
-        }
-    }
-}
-
-/// Everything the model reports at the current instant.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Outputs {
-    /// Modal amplitudes `eta` (m, or rad for a rotation mode).
-    pub eta: Vec<f64>,
-    /// `eta'`.
-    pub eta_dot: Vec<f64>,
-    /// `eta''`, eq. (14).
-    pub eta_ddot: Vec<f64>,
-    /// Force of the walker on the deck, eq. (9) (N); zero while the stance
-    /// foot is off the deck or before the walker starts.
-    pub contact_force: [f64; 3],
-    /// Stance foot `r_i` (m).
-    pub contact_point: [f64; 2],
-    /// COM position `x_m`, eq. (6) (m).
-    pub com_position: [f64; 3],
-    /// COM velocity `x_m'`, eq. (10) (m/s).
-    pub com_velocity: [f64; 3],
-    /// COM acceleration `x_m''`, eq. (11) (m/s^2).
-    pub com_acceleration: [f64; 3],
-    /// Step index `i` (0 during the first step and before the start).
-    pub step_index: u64,
-    /// Whether the stance foot stands on the deck.
-    pub on_deck: bool,
-    /// Whether the walker has started (`t >= t0`).
-    pub walking: bool,
-}
 
 /// One walker on one modal deck (eqs. 6-14), advanced by [`Simulation::advance_to`].
 ///
