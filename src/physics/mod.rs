@@ -23,9 +23,11 @@ pub mod outputs;
 pub mod ports;
 pub mod simulation;
 pub mod solve;
+pub mod tabulated;
 pub mod walker;
 
 pub use deck::{BeamDeck, ModalDeck, ModalProperties, ModeSample, ModeShapes};
 pub use error::{ParamError, SimError, StateError};
 pub use gait::{Gait, GaitField};
 pub use simulation::{Outputs, Simulation, SolverOptions, WalkerSetup};
+pub use tabulated::{AxisShape, ShapeTableError, TabulatedShapes};
