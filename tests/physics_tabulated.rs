@@ -489,3 +489,53 @@ fn malformed_tables_are_refused_with_their_specific_error() {
     assert!(nan.to_string().contains("support at x = NaN"), "{nan}");
     assert_eq!(DOF_NAMES[3], "theta_x");
 }
+
+/// A shape curved at the deck ends (as over a pier or at a clamped
+/// abutment): the not-a-knot spline assumes nothing there and keeps its
+/// orders (zero end curvature, natural ends, would leave values at `h^2`
+/// and curvatures not converging near the ends).
+#[test]
+fn end_curvature_is_not_assumed() {
+    let k = 1.3 * PI / L;
+    let shape = |x: f64| [(k * x).cos(), -k * (k * x).sin(), -k * k * (k * x).cos()];
+    let errors: Vec<[f64; 3]> = [50, 100, 200]
+        .iter()
+        .map(|&n| {
+            let stations = even_stations(0.0, L, n);
+            let mut mode = AxisShape {
+                dofs: std::array::from_fn(|_| vec![0.0; n + 1]),
+            };
+            mode.dofs[2] = stations.iter().map(|&x| shape(x)[0]).collect();
+            let table = TabulatedShapes::new(&stations, W, &[], &[mode]).unwrap();
+            let mut sample = [ModeSample::default()];
+            let mut worst = [0.0f64; 3];
+            for (x, _) in off_station_points(0.0, L) {
+                table.evaluate(x, 0.0, &mut sample);
+                let got = [
+                    sample[0].value.z,
+                    sample[0].gradient[(2, 0)],
+                    sample[0].hessian[2][(0, 0)],
+                ];
+                for c in 0..3 {
+                    worst[c] = worst[c].max((got[c] - shape(x)[c]).abs());
+                }
+            }
+            worst
+        })
+        .collect();
+    for (n, e) in [50, 100, 200].iter().zip(&errors) {
+        eprintln!(
+            "curved ends, L/{n}: value {:.3e}, d/dx {:.3e}, d2/dx2 {:.3e}",
+            e[0], e[1], e[2]
+        );
+    }
+    for pair in errors.windows(2) {
+        for (c, expected) in [4.0, 3.0, 2.0].into_iter().enumerate() {
+            let order = (pair[0][c] / pair[1][c]).log2();
+            assert!(
+                order > expected - 0.25,
+                "derivative {c} converges at {order}, slower than {expected}"
+            );
+        }
+    }
+}

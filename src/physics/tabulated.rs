@@ -6,11 +6,12 @@
 //! Each nodal DOF is interpolated along `x` by a cubic spline with
 //! not-a-knot end conditions. Natural ends would force zero curvature at
 //! every end of a span, which is wrong over an interior pier of a
-//! continuous bridge (hogging moment) or at a clamped abutment, and costs
-//! two orders of accuracy there; not-a-knot assumes nothing about the ends
-//! and reproduces any cubic exactly, so values, slopes and curvatures
-//! converge as `h^4`, `h^3`, `h^2` up to the span ends. It needs at least 4
-//! stations per span (with exactly 4, the span is the cubic through them).
+//! continuous bridge (hogging moment) or at a clamped abutment: near such
+//! an end values would converge only as `h^2` and curvatures not at all.
+//! Not-a-knot assumes nothing about the ends and reproduces any cubic
+//! exactly, so values, slopes and curvatures converge as `h^4`, `h^3`,
+//! `h^2` up to the span ends. It needs at least 4 stations per span (with
+//! exactly 4, the span is the cubic through them).
 //!
 //! Interior supports split the stations into spans with independent
 //! splines: value continuous, slope and curvature free to jump there.
