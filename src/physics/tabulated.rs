@@ -45,36 +45,39 @@ pub struct AxisShape {
 /// stations from 0 (`x_0 < x_1 < ...`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum ShapeTableError {
-    Width {
-        value: f64,
-    },
+    /// The deck width is not finite and > 0.
+    Width { value: f64 },
+    /// The table has no modes.
     NoModes,
-    NonFiniteStation {
-        index: usize,
-        value: f64,
-    },
+    /// A station is NaN or infinite.
+    NonFiniteStation { index: usize, value: f64 },
+    /// A station is not greater than the one before it.
     NotIncreasing {
         index: usize,
         value: f64,
         previous: f64,
     },
+    /// A DOF column (`dof` indexes [`DOF_NAMES`]) has not one value per station.
     WrongLength {
         mode: usize,
         dof: usize,
         found: usize,
         expected: usize,
     },
+    /// A DOF value is NaN or infinite.
     NonFiniteValue {
         mode: usize,
         dof: usize,
         index: usize,
         value: f64,
     },
+    /// A support is not an interior station.
     SupportNotAtStation {
         value: f64,
         nearest: usize,
         nearest_value: f64,
     },
+    /// A span (numbered from 1) has too few stations for its spline.
     TooFewStations {
         span: usize,
         first: usize,
