@@ -18,55 +18,9 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const MODELS: [&str; 3] = ["HsiWalker", "HsiDeck", "HsiPedestrian"];
+mod fmi_names;
 
-/// The functions of the FMI 2.0 standard's fmi2Functions.h, all 44.
-const STANDARD: [&str; 44] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2EnterEventMode",
-    "fmi2NewDiscreteStates",
-    "fmi2EnterContinuousTimeMode",
-    "fmi2CompletedIntegratorStep",
-    "fmi2SetTime",
-    "fmi2SetContinuousStates",
-    "fmi2GetDerivatives",
-    "fmi2GetEventIndicators",
-    "fmi2GetContinuousStates",
-    "fmi2GetNominalsOfContinuousStates",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+const MODELS: [&str; 3] = ["HsiWalker", "HsiDeck", "HsiPedestrian"];
 
 fn target_dir() -> PathBuf {
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -145,7 +99,12 @@ fn sorted(mut names: Vec<String>) -> Vec<String> {
 
 #[test]
 fn shipped_libraries_need_glibc_2_17_at_most_and_export_exactly_the_fmi2_functions() {
-    let standard = sorted(STANDARD.iter().map(|s| s.to_string()).collect());
+    let standard = sorted(
+        fmi_names::standard()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+    );
     for model in MODELS {
         let library = shipped_library(model);
         let bytes = std::fs::read(&library).unwrap();
