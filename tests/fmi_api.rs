@@ -581,6 +581,25 @@ fn start_time_and_tolerance() {
     refuse(None, 5.0, Some(4.0), "stopTime = 4");
 }
 
+/// `fmi2GetRealOutputDerivatives` of `vrs` at `orders`: status and values.
+fn output_derivatives(
+    fmu: &Fmu,
+    vrs: &[u32],
+    orders: &[i32],
+) -> (::fmi::fmi2::binding::fmi2Status, Vec<f64>) {
+    let mut values = vec![f64::NAN; vrs.len()];
+    let status = unsafe {
+        fmu::fmi2GetRealOutputDerivatives(
+            fmu.c,
+            vrs.as_ptr(),
+            vrs.len(),
+            orders.as_ptr(),
+            values.as_mut_ptr(),
+        )
+    };
+    (status, values)
+}
+
 #[test]
 fn output_derivatives_are_exact_where_available() {
     let mut fmu = Fmu::new("derivatives");
@@ -596,16 +615,7 @@ fn output_derivatives_are_exact_where_available() {
     ];
     let vrs: Vec<u32> = pairs.iter().map(|p| vr(p.0)).collect();
     let orders: Vec<i32> = pairs.iter().map(|p| p.1).collect();
-    let mut values = vec![f64::NAN; vrs.len()];
-    let status = unsafe {
-        fmu::fmi2GetRealOutputDerivatives(
-            fmu.c,
-            vrs.as_ptr(),
-            vrs.len(),
-            orders.as_ptr(),
-            values.as_mut_ptr(),
-        )
-    };
+    let (status, values) = output_derivatives(&fmu, &vrs, &orders);
     assert_eq!(status, OK, "{:?}", fmu.log.errors());
     let expected = fmu.get(&pairs.map(|p| p.2));
     assert_eq!(values, expected);
@@ -639,17 +649,7 @@ fn output_derivatives_are_exact_where_available() {
     fmu.step(h);
     let rates = |fmu: &Fmu, order: i32| {
         let vrs: Vec<u32> = names.iter().map(|n| vr(n)).collect();
-        let mut values = vec![f64::NAN; vrs.len()];
-        let orders = vec![order; vrs.len()];
-        let status = unsafe {
-            fmu::fmi2GetRealOutputDerivatives(
-                fmu.c,
-                vrs.as_ptr(),
-                vrs.len(),
-                orders.as_ptr(),
-                values.as_mut_ptr(),
-            )
-        };
+        let (status, values) = output_derivatives(fmu, &vrs, &vec![order; vrs.len()]);
         assert_eq!(status, OK, "{:?}", fmu.log.errors());
         values
     };
