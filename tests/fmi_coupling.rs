@@ -4,9 +4,11 @@
 //! coupled to a deck by a plain Jacobi master reproduces the monolithic
 //! `HsiWalker`.
 
+mod coupling_pairs;
 mod fmi_support;
 
 use ::fmi::fmi2::schema::Fmi2ModelDescription;
+use coupling_pairs::{deck_to_walker, walker_to_deck};
 use fmi_support::{Fmu, Instantiate, ERROR, OK};
 use hsi_walker::fmi as fmu;
 use hsi_walker::fmi::framework::ModelKind;
@@ -95,56 +97,6 @@ impl Instance {
         assert_eq!(self.set(values), OK, "{:?}", self.fmu.log.errors());
         assert_eq!(self.fmu.exit_init(), OK, "{:?}", self.fmu.log.errors());
     }
-}
-
-/// The walker outputs and the deck inputs they feed, for the coupling that
-/// solves the walker's inertia inside the deck.
-fn walker_to_deck(port: usize) -> Vec<(String, String)> {
-    let w = format!("walker[{port}]");
-    let mut pairs = vec![
-        ("contact.mass".to_owned(), format!("{w}.mass")),
-        ("next_step.time".to_owned(), format!("{w}.next_step.time")),
-        ("next_step.mass".to_owned(), format!("{w}.next_step.mass")),
-    ];
-    for c in ["x", "y", "z"] {
-        pairs.push((format!("contact.rigid_force.{c}"), format!("{w}.force.{c}")));
-        pairs.push((
-            format!("contact.rigid_force_rate.{c}"),
-            format!("{w}.force_rate.{c}"),
-        ));
-        pairs.push((
-            format!("next_step.rigid_force.{c}"),
-            format!("{w}.next_step.force.{c}"),
-        ));
-        pairs.push((
-            format!("next_step.rigid_force_rate.{c}"),
-            format!("{w}.next_step.force_rate.{c}"),
-        ));
-    }
-    for c in ["x", "y"] {
-        for name in ["footprint", "footprint_velocity", "footprint_acceleration"] {
-            pairs.push((format!("{name}.{c}"), format!("{w}.{name}.{c}")));
-        }
-        pairs.push((format!("contact.point.{c}"), format!("{w}.point.{c}")));
-        pairs.push((
-            format!("next_step.point.{c}"),
-            format!("{w}.next_step.point.{c}"),
-        ));
-    }
-    pairs
-}
-
-fn deck_to_walker(port: usize) -> Vec<(String, String)> {
-    let mut pairs = Vec::new();
-    for kind in ["displacement", "velocity", "acceleration"] {
-        for c in ["x", "y", "z"] {
-            pairs.push((
-                format!("walker[{port}].surface.{kind}.{c}"),
-                format!("deck.{kind}.{c}"),
-            ));
-        }
-    }
-    pairs
 }
 
 fn gait_inputs(gait: &Gait) -> Vec<(&'static str, f64)> {

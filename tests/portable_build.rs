@@ -18,7 +18,9 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+mod coupling_pairs;
 mod fmi_names;
+use coupling_pairs::{deck_to_walker, walker_to_deck};
 
 const MODELS: [&str; 3] = ["HsiWalker", "HsiDeck", "HsiPedestrian"];
 
@@ -255,19 +257,11 @@ fn assert_same(label: &str, t: f64, native: &mut Run, portable: &mut Run) {
 }
 
 fn gait_values(gait: &Gait) -> Vec<(String, f64)> {
-    [
-        ("gait.step_length", gait.step_length),
-        ("gait.step_width", gait.step_width),
-        ("gait.lateral_offset", gait.lateral_offset),
-        ("gait.lateral_sway", gait.lateral_sway),
-        ("gait.com_height", gait.com_height),
-        ("gait.vertical_sway", gait.vertical_sway),
-        ("gait.peak_speed", gait.peak_speed),
-        ("gait.speed_dip", gait.speed_dip),
-    ]
-    .into_iter()
-    .map(|(n, v)| (n.to_owned(), v))
-    .collect()
+    Gait::FIELDS
+        .iter()
+        .zip(gait.to_array())
+        .map(|(field, value)| (format!("gait.{}", field.name), value))
+        .collect()
 }
 
 /// The paper's three gaits across its 50 m beam (the FMU's defaults), every
@@ -296,54 +290,6 @@ fn the_portable_walker_matches_the_native_one_bit_for_bit_on_the_papers_gaits() 
         }
         assert!(steps > 2_500, "{label}: {steps} steps");
     }
-}
-
-/// HsiPedestrian output -> HsiDeck input of walker port `port`.
-fn walker_to_deck(port: usize) -> Vec<(String, String)> {
-    let w = format!("walker[{port}]");
-    let mut pairs: Vec<(String, String)> = [
-        ("contact.mass", "mass"),
-        ("next_step.time", "next_step.time"),
-        ("next_step.mass", "next_step.mass"),
-    ]
-    .iter()
-    .map(|(from, to)| (from.to_string(), format!("{w}.{to}")))
-    .collect();
-    for c in ["x", "y", "z"] {
-        for (from, to) in [
-            ("contact.rigid_force", "force"),
-            ("contact.rigid_force_rate", "force_rate"),
-            ("next_step.rigid_force", "next_step.force"),
-            ("next_step.rigid_force_rate", "next_step.force_rate"),
-        ] {
-            pairs.push((format!("{from}.{c}"), format!("{w}.{to}.{c}")));
-        }
-    }
-    for c in ["x", "y"] {
-        for name in ["footprint", "footprint_velocity", "footprint_acceleration"] {
-            pairs.push((format!("{name}.{c}"), format!("{w}.{name}.{c}")));
-        }
-        pairs.push((format!("contact.point.{c}"), format!("{w}.point.{c}")));
-        pairs.push((
-            format!("next_step.point.{c}"),
-            format!("{w}.next_step.point.{c}"),
-        ));
-    }
-    pairs
-}
-
-/// HsiDeck output of walker port `port` -> HsiPedestrian input.
-fn deck_to_walker(port: usize) -> Vec<(String, String)> {
-    let mut pairs = Vec::new();
-    for kind in ["displacement", "velocity", "acceleration"] {
-        for c in ["x", "y", "z"] {
-            pairs.push((
-                format!("walker[{port}].surface.{kind}.{c}"),
-                format!("deck.{kind}.{c}"),
-            ));
-        }
-    }
-    pairs
 }
 
 /// The deck with two pedestrians (the fast gait from t = 0 on port 1, the
