@@ -73,6 +73,19 @@ impl Forcing for StepLoads<'_> {
     }
 }
 
+/// What takes the deck's modal accelerations on a fixed grid of instants
+/// while the engine advances ([`Engine::advance_sampling`]).
+pub trait ModalSampler {
+    /// The next instant due (s).
+    fn next_time(&self) -> f64;
+    /// The sampling interval (s): samples due up to a millionth of it after
+    /// the target are taken with the target's, so that a communication
+    /// point a rounding error short of a sample instant still sees it.
+    fn interval(&self) -> f64;
+    /// `eta''` at [`ModalSampler::next_time`]; the next instant is then due.
+    fn take(&mut self, eta_ddot: &[f64]);
+}
+
 /// The engine's state at one instant, as its outputs see it: `(eta, eta')`
 /// and every walker's schedule as it stands then.
 #[derive(Clone, Debug)]
@@ -314,6 +327,60 @@ impl Engine {
         }
         self.time = t_end;
         Ok(())
+    }
+
+    /// [`Engine::advance_to`], handing `sampler` `eta''` at every instant
+    /// it asks for up to `t_end`, from the stepper's dense output
+    /// ([`Stepper::acceleration_at`]); an instant due at the node before
+    /// the first step is evaluated exactly. The instants do not depend on
+    /// how the advance is divided into calls, nor the values on the
+    /// communication grid (the steps do not, without ports). With ports the
+    /// integrator lands on `t_end`, and instants after it wait for the next
+    /// call.
+    pub fn advance_sampling(
+        &mut self,
+        t_end: f64,
+        sampler: &mut impl ModalSampler,
+    ) -> Result<(), SimError> {
+        if !(t_end.is_finite() && t_end >= self.time) {
+            return Err(SimError::BadTarget {
+                current: self.time,
+                target: t_end,
+            });
+        }
+        let reach = t_end + 1e-6 * sampler.interval();
+        let n = self.coefficients.len();
+        let (mut y, mut eta_ddot) = (vec![0.0; 2 * n], vec![0.0; n]);
+        loop {
+            while sampler.next_time() <= reach.min(self.stepper.node_time()) {
+                let t = sampler.next_time();
+                if !self.stepper.acceleration_at(t, &mut y, &mut eta_ddot) {
+                    let node = self.stepper.node_time();
+                    if t != node {
+                        return Err(SimError::SampleOutOfReach { time: t, node });
+                    }
+                    let instant = self.instant_at_node();
+                    self.accelerations_at(&instant, &mut eta_ddot, None)?;
+                }
+                sampler.take(&eta_ddot);
+            }
+            if self.stepper.node_time() >= t_end {
+                break;
+            }
+            self.integrate_one_step(t_end)?;
+        }
+        self.time = t_end;
+        Ok(())
+    }
+
+    /// The state at the stepper's node, with every schedule as it stands there.
+    fn instant_at_node(&self) -> Instant {
+        let time = self.stepper.node_time();
+        Instant {
+            time,
+            y: self.stepper.node().to_vec(),
+            walkers: self.walkers.iter().map(|w| w.walker.at(time)).collect(),
+        }
     }
 
     /// Takes every walker event the node has reached, and finds the next

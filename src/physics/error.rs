@@ -50,6 +50,8 @@ pub enum SimError {
     SingularAddedMass { time: f64 },
     /// The state stopped being finite.
     NonFinite { time: f64 },
+    /// A sample instant is no longer covered by the integrator's last step.
+    SampleOutOfReach { time: f64, node: f64 },
 }
 
 impl fmt::Display for SimError {
@@ -74,6 +76,10 @@ impl fmt::Display for SimError {
             SimError::NonFinite { time } => {
                 write!(f, "the modal state is no longer finite at t = {time} s")
             }
+            SimError::SampleOutOfReach { time, node } => write!(
+                f,
+                "the response sample at t = {time} s is outside the integrator's last step (its node is at t = {node} s)"
+            ),
         }
     }
 }

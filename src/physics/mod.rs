@@ -26,6 +26,7 @@ pub mod modal_response;
 pub mod multi_deck;
 pub mod outputs;
 pub mod ports;
+pub mod response_metrics;
 pub mod simulation;
 pub mod solve;
 pub mod standing;

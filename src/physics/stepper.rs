@@ -102,6 +102,9 @@ struct DenseStep {
     whole_state: bool,
     /// Node-major, `eta` then `eta'` per node.
     states: Vec<f64>,
+    /// The load `u` at every node, node-major: its interpolant with `q` of
+    /// the dense state gives `eta''` inside the step.
+    loads: Vec<f64>,
 }
 
 /// The integrator's state (see the module documentation).
@@ -318,6 +321,8 @@ impl Stepper {
             (self.dense.states).extend_from_slice(&self.node);
             (self.dense.states).extend_from_slice(&self.forced[dim..(last + 1) * dim]);
         }
+        self.dense.loads.clear();
+        (self.dense.loads).extend_from_slice(&self.loads[..(last + 1) * n]);
         self.node.copy_from_slice(end_state);
         // The load at the end, at the end state, starts the next step.
         self.load
@@ -551,6 +556,34 @@ impl Stepper {
         }
     }
 
+    /// `y(t)` and `eta''(t)` for `t` in the last step from its dense output:
+    /// the state as [`Stepper::state_at`] and `eta'' = u + q`, with `u` the
+    /// interpolant of the step's node loads (the collocation's own
+    /// approximation of the load, held to the tolerance by the error
+    /// control) and `q` the free-vibration terms of eq. (12) at `y(t)`.
+    /// `false` (and nothing written) where no step covers `t`.
+    pub fn acceleration_at(&self, t: f64, y: &mut [f64], eta_ddot: &mut [f64]) -> bool {
+        if !(self.dense_valid && self.dense.start <= t && t <= self.node_time) {
+            return false;
+        }
+        self.state_at(t, y);
+        let nodes = &self.levels[self.dense.level];
+        let mut basis = [0.0; DEGREE + 1];
+        let basis = &mut basis[..nodes.theta.len()];
+        nodes.basis_at((t - self.dense.start) / self.dense.width, basis);
+        let n = eta_ddot.len();
+        let (eta, eta_dot) = y.split_at(n);
+        for (k, (a, oscillator)) in eta_ddot.iter_mut().zip(&self.oscillators).enumerate() {
+            *a = -2.0 * oscillator.decay * eta_dot[k] - oscillator.omega_squared * eta[k];
+        }
+        for (l, loads) in basis.iter().zip(self.dense.loads.chunks_exact(n)) {
+            for (a, u) in eta_ddot.iter_mut().zip(loads) {
+                *a += l * u;
+            }
+        }
+        true
+    }
+
     /// Moves the node back to `t` inside the last step, so that an input
     /// change acts from `t` on; the load is evaluated afresh there.
     pub fn restart_at(&mut self, t: f64) {
@@ -604,6 +637,7 @@ impl Stepper {
             w.f64(self.dense.start);
             w.f64(self.dense.width);
             w.f64s(&self.dense.states);
+            w.f64s(&self.dense.loads);
         }
         w.f64s(&self.peaks);
         w.u64(self.statistics.accepted_steps);
@@ -640,6 +674,10 @@ impl Stepper {
                 .states
                 .resize((degree as usize + 1) * self.node.len(), 0.0);
             r.f64s_into(&mut next.dense.states, "dense output")?;
+            next.dense
+                .loads
+                .resize((degree as usize + 1) * self.load.len(), 0.0);
+            r.f64s_into(&mut next.dense.loads, "dense loads")?;
         }
         r.f64s_into(&mut next.peaks, "peaks")?;
         next.statistics = Statistics {
@@ -666,7 +704,8 @@ impl Stepper {
             && !(next.dense.start.is_finite()
                 && next.dense.width > 0.0
                 && next.dense.start <= next.node_time
-                && finite(&next.dense.states))
+                && finite(&next.dense.states)
+                && finite(&next.dense.loads))
         {
             return Err(StateError::Invalid("dense output"));
         }

@@ -159,6 +159,7 @@ ROW_KEYS = {
     "traffic_class", "method", "interaction",
     "vertical_peak_acceleration", "vertical_max_running_rms",
     "lateral_peak_acceleration", "lateral_max_running_rms",
+    "vertical_weighted_mtvv", "lateral_weighted_mtvv",
     "vertical_comfort_class", "lateral_comfort_class", "comfort_class",
 }
 
@@ -184,6 +185,18 @@ def test_hand_method_json_for_the_paper_beam():
     assert tc2["vertical_peak_acceleration"] == pytest.approx(bending, rel=1e-8)
     assert tc2["modes"][2]["peak_acceleration"] == pytest.approx(280 * n_eq / math.pi, rel=1e-8)
     assert tc2["lateral_peak_acceleration"] == 0.0
+    # The steady harmonic's MTVV: its maximum 1-s running RMS
+    # A sqrt((1 + |sin wT| / wT) / 2) times the Wk gain at 1.9 Hz.
+    from hsi_walker.comfort.weighting import weighting
+
+    wt = 2 * math.pi * 1.9
+    rms = bending * math.sqrt((1 + abs(math.sin(wt)) / wt) / 2)
+    assert tc2["vertical_max_running_rms"] == pytest.approx(rms, rel=1e-12)
+    gain = float(weighting("Wk").response(1.9))
+    # Wk rises through this band: between its gains at 1.6 Hz and 2 Hz.
+    assert weighting("Wk").response(1.6) < gain < weighting("Wk").response(2.0)
+    assert tc2["vertical_weighted_mtvv"] == pytest.approx(gain * rms, rel=1e-12)
+    assert tc2["lateral_weighted_mtvv"] == 0.0
     # a = 560 0.0241495 / pi = 4.30487 m/s^2 >= 2.5: CL4 (HiVoSS 4.3.2).
     assert (tc2["vertical_comfort_class"], tc2["lateral_comfort_class"]) == ("CL4", "CL1")
     n_eq4 = 1.85 * math.sqrt(200) / 200  # d = 1: the dense-crowd formula

@@ -1,9 +1,10 @@
 """Rows of a comfort assessment: per traffic class and method, the figures the
 comfort classes are read from.
 
-A row gives, per direction (vertical, lateral), the peak acceleration and the
-maximum 1-s running RMS (``metrics``), and the comfort class the peak
-reaches (``guides.comfort_class``; HiVoSS 4.3.2 classifies the maximum
+A row gives, per direction (vertical, lateral), the peak acceleration, the
+maximum 1-s running RMS (``metrics``), the same of the ISO 2631-1-weighted
+acceleration (the MTVV, ``weighting``; Wk vertical, Wd lateral), and the
+comfort class the peak reaches (``guides.comfort_class``; HiVoSS 4.3.2 classifies the maximum
 acceleration). For the simulation these are the ``percentile`` of the
 figures over the realisations (linear between order statistics, numpy's
 default); for the hand method they are the steady resonant response of the
@@ -17,13 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import guides, hivoss
+from . import guides, hivoss, weighting
 from .metrics import DEFAULT_WINDOW
-from .simulation import SENSOR_OUTPUTS, Realisation
+from .simulation import SENSOR_OUTPUTS, WEIGHTINGS, Realisation
 
 DIRECTIONS = tuple(SENSOR_OUTPUTS)
 #: The row's figures per direction, as JSON keys ``<direction>_<figure>``.
-FIGURES = ("peak_acceleration", "max_running_rms")
+FIGURES = ("peak_acceleration", "max_running_rms", "weighted_mtvv")
 
 
 def harmonic_max_running_rms(amplitude: float, frequency: float, window: float) -> float:
@@ -113,9 +114,11 @@ def hand_method_row(
         top = max(modes, key=lambda m: m.peak_acceleration, default=None)
         a = 0.0 if top is None else top.peak_acceleration
         figures[f"{d}_peak_acceleration"] = a
-        figures[f"{d}_max_running_rms"] = (
-            0.0 if a == 0.0 else harmonic_max_running_rms(a, top.frequency, window)
-        )
+        rms = 0.0 if a == 0.0 else harmonic_max_running_rms(a, top.frequency, window)
+        figures[f"{d}_max_running_rms"] = rms
+        # A steady harmonic passes the linear weighting scaled by |W(f)|.
+        gain = 0.0 if a == 0.0 else float(weighting.weighting(WEIGHTINGS[d]).response(top.frequency))
+        figures[f"{d}_weighted_mtvv"] = gain * rms
     classes, worst = _classes(guide, figures)
     modes = [
         {
@@ -139,22 +142,22 @@ def hand_method_row(
 def format_table(rows: list[Row], percentile: float) -> str:
     """The rows as a fixed-width text table."""
     head = (
-        f"{'class':<6}{'method':<19}{'basis':<10}{'a_v peak':>10}{'a_v rms':>10}"
-        f"{'a_l peak':>10}{'a_l rms':>10}  {'vert.':<6}{'lat.':<6}{'class':<6}"
+        f"{'class':<6}{'method':<19}{'basis':<10}{'a_v peak':>10}{'a_v rms':>10}{'a_v mtvv':>10}"
+        f"{'a_l peak':>10}{'a_l rms':>10}{'a_l mtvv':>10}  {'vert.':<6}{'lat.':<6}{'class':<6}"
     )
-    units = f"{'':<6}{'':<19}{'':<10}{'[m/s^2]':>10}{'[m/s^2]':>10}{'[m/s^2]':>10}{'[m/s^2]':>10}"
+    units = f"{'':<6}{'':<19}{'':<10}" + f"{'[m/s^2]':>10}" * 6
     lines = [head, units]
     for r in rows:
         f = r.figures
         lines.append(
             f"{r.traffic_class:<6}{r.label:<19}{r.basis(percentile):<10}"
-            f"{f['vertical_peak_acceleration']:>10.4f}{f['vertical_max_running_rms']:>10.4f}"
-            f"{f['lateral_peak_acceleration']:>10.4f}{f['lateral_max_running_rms']:>10.4f}  "
-            f"{r.classes['vertical']:<6}{r.classes['lateral']:<6}{r.comfort_class:<6}"
+            + "".join(f"{f[f'{d}_{figure}']:>10.4f}" for d in DIRECTIONS for figure in FIGURES)
+            + f"  {r.classes['vertical']:<6}{r.classes['lateral']:<6}{r.comfort_class:<6}"
         )
     lines.append(
         f"basis: p{percentile:g}/N = the {percentile:g}th percentile of N realisations at the "
-        "sensor; resonant = the hand method's governing mode; rms: max 1-s running RMS"
+        "sensor; resonant = the hand method's governing mode; rms: max 1-s running RMS; "
+        "mtvv: the same of the ISO 2631-1-weighted acceleration (Wk vertical, Wd lateral)"
     )
     return "\n".join(line.rstrip() for line in lines)
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import guides, hivoss
-from .assessment import DIRECTIONS, Assessment, Row
+from .assessment import DIRECTIONS, FIGURES, Assessment, Row
 
 #: Points per plotted line: longer records are drawn as their min/max envelope.
 MAX_POINTS = 3000
@@ -202,14 +202,13 @@ def distribution_figure(result: Assessment) -> str:
 def _classes_table(result: Assessment) -> str:
     q = result.settings["percentile"]
     head = ("<tr><th>class</th><th>method</th><th>basis</th><th>vertical peak</th><th>vertical max RMS</th>"
-            "<th>lateral peak</th><th>lateral max RMS</th><th>vertical</th><th>lateral</th>"
-            "<th>comfort class</th></tr>")
+            "<th>vertical MTVV</th><th>lateral peak</th><th>lateral max RMS</th>"
+            "<th>lateral MTVV</th><th>vertical</th><th>lateral</th><th>comfort class</th></tr>")
     body = []
     for r in result.rows:
         f = r.figures
         cells = [r.traffic_class, r.label, r.basis(q)] + [
-            f"{f[f'{d}_{k}']:.4f}" for d in DIRECTIONS for k in ("peak_acceleration",
-                                                                  "max_running_rms")
+            f"{f[f'{d}_{k}']:.4f}" for d in DIRECTIONS for k in FIGURES
         ] + [r.classes["vertical"], r.classes["lateral"], r.comfort_class]
         body.append("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in cells) + "</tr>")
     note = "Accelerations in m/s². "
@@ -217,7 +216,8 @@ def _classes_table(result: Assessment) -> str:
         note += (f"Simulation (basis p{q:g}/N): the {q:g}th percentile over N realisations at "
                  "the sensor. ")
     note += ("hivoss (basis resonant): the resonant peak of the governing mode. RMS: the "
-             "maximum 1-s running RMS. Comfort classes from the peak.")
+             "maximum 1-s running RMS. MTVV: the same of the ISO 2631-1-weighted acceleration "
+             "(Wk vertical, Wd lateral). Comfort classes from the peak.")
     return f"<table>{head}{''.join(body)}</table><p class='note'>{html.escape(note)}</p>"
 
 

@@ -3,15 +3,17 @@
 //! ([`crate::traffic`]) and solved with the deck on [`MultiWalkerDeck`].
 
 use super::rows::{self, MODE_NAMES};
+use crate::codec::{Reader, Writer};
 use crate::fmi::description;
 use crate::fmi::framework::{
     axis, read, About, InputsOf, ModelKind, Physics, Range, Registered, Row, Table, Variable,
 };
 use crate::physics::deck::ModeSample;
 use crate::physics::derivatives::{differentiate, Continuous};
-use crate::physics::engine::{Engine, Instant};
+use crate::physics::engine::{Engine, Instant, ModalSampler};
 use crate::physics::multi_deck::MultiWalkerDeck;
 use crate::physics::outputs::deck_outputs;
+use crate::physics::response_metrics::{MetricsSettings, ResponseMetrics};
 use crate::physics::simulation::Statistics;
 use crate::physics::{BeamDeck, ModalDeck, ParamError, SolverOptions, StandingPerson, StateError};
 use crate::traffic::{to_csv, Population, TrafficClass, TrafficSpec, WalkerRecord};
@@ -42,6 +44,8 @@ pub struct CrowdValues {
     pub standing_mass: f64,
     /// `(x, y)` of the sensor point (m).
     pub sensor: [f64; 2],
+    /// The sampling of the response metrics.
+    pub metrics: MetricsSettings,
 }
 
 impl CrowdValues {
@@ -60,6 +64,10 @@ impl CrowdValues {
             standing_count: 0,
             standing_mass: 75.0,
             sensor: [length / 2.0, 0.0],
+            metrics: MetricsSettings {
+                interval: crate::physics::response_metrics::DEFAULT_INTERVAL,
+                window: crate::physics::response_metrics::DEFAULT_WINDOW,
+            },
         }
     }
 
@@ -119,6 +127,11 @@ pub trait CrowdDeck: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'static
     fn extent(&self) -> [f64; 2];
     /// How the sensor messages name the length and width.
     fn extent_names(&self) -> [&'static str; 2];
+    /// `(x, y)` of the deck's own sensors (m), whose response metrics are
+    /// output after the sensor point's, in this order.
+    fn sensor_points(&self) -> Vec<[f64; 2]> {
+        Vec::new()
+    }
 }
 
 /// Every parameter value: the deck's and the crowd's.
@@ -202,6 +215,8 @@ pub struct CrowdOutputs {
     pub walkers_on_deck: u64,
     pub walkers: u64,
     pub statistics: Statistics,
+    /// Per channel ([`metric_channels`]): peak, running RMS and its maximum.
+    pub metrics: Vec<[f64; 3]>,
 }
 
 impl Continuous for CrowdOutputs {
@@ -367,7 +382,65 @@ pub fn placement_parameters<C: HasCrowd>(length: &str, half_width: &str) -> Vec<
             format!("Lateral position of the sensor point, in [-{half_width}, {half_width}]"),
             |c: &mut CrowdValues| &mut c.sensor[1],
         ),
+        checked(
+            "metrics.sample_interval",
+            "s",
+            "Interval dt of the fixed grid t_i = i dt on which the response metrics sample the deck acceleration from the integrator's dense output; a whole fraction of metrics.window, at least metrics.window / 1e6",
+            |c: &mut CrowdValues| &mut c.metrics.interval,
+        ),
+        checked(
+            "metrics.window",
+            "s",
+            "Window T of the running RMS (> 0; 1 s in HiVoSS and ISO 2631-1)",
+            |c: &mut CrowdValues| &mut c.metrics.window,
+        ),
     ]
+}
+
+/// The response-metric channels of a sensor: lateral (`y`) then vertical
+/// (`z`), each at index `2 s + c - 1` for sensor `s` (0: the sensor point,
+/// then the deck's sensors) and component `c` = 1, 2.
+pub const METRIC_AXES: [usize; 2] = [1, 2];
+
+/// The response-metric outputs of sensor `s` ([`METRIC_AXES`]), named
+/// `<prefix>.peak_acceleration.y` etc.; `place` says where the sensor is.
+pub fn metric_outputs<C: 'static>(prefix: &str, place: &str, s: usize) -> Vec<Row<C, O>> {
+    let kinds: [(&str, &str, usize); 3] = [
+        (
+            "peak_acceleration",
+            "Largest |a| so far of the deck acceleration",
+            0,
+        ),
+        (
+            "running_rms_acceleration",
+            "Running RMS over the last metrics.window (ISO 2631-1 eq. 4, linear integration) of the deck acceleration",
+            1,
+        ),
+        (
+            "max_running_rms_acceleration",
+            "Largest running RMS so far (the MTVV of ISO 2631-1 without frequency weighting) of the deck acceleration",
+            2,
+        ),
+    ];
+    let mut rows = Vec::new();
+    for (kind, what, index) in kinds {
+        for (channel, &c) in METRIC_AXES.iter().enumerate() {
+            let channel = 2 * s + channel;
+            rows.push(
+                Row::output(
+                    format!("{prefix}.{kind}.{}", axis(c)),
+                    "m/s2",
+                    format!(
+                        "{what} at {place}, {} component, sampled every metrics.sample_interval from t = 0 from the integrator's dense output (independent of the communication step; the signal is linear between samples and zero before t = 0); held between samples",
+                        axis(c)
+                    ),
+                    move |o: &O| o.metrics.get(channel).map_or(f64::NAN, |m| m[index]),
+                )
+                .piecewise_constant(),
+            );
+        }
+    }
+    rows
 }
 
 /// `gravity`.
@@ -424,7 +497,8 @@ fn modal_outputs() -> Vec<Row<CrowdConfig, O>> {
     out
 }
 
-/// `sensor.acceleration.*`, `crowd.*` and the solver counters.
+/// `sensor.acceleration.*`, the sensor point's response metrics, `crowd.*`
+/// and the solver counters.
 pub fn crowd_outputs<C: 'static>() -> Vec<Row<C, O>> {
     let mut out = Vec::new();
     for c in 0..3 {
@@ -438,6 +512,7 @@ pub fn crowd_outputs<C: 'static>() -> Vec<Row<C, O>> {
             move |o: &O| o.sensor_acceleration[c],
         ));
     }
+    out.extend(metric_outputs("sensor", "(sensor.x, sensor.y)", 0));
     out.push(Row::output(
         "crowd.vertical_load",
         "N",
@@ -499,6 +574,8 @@ pub struct Crowd<D = BeamDeck> {
     walkers: Vec<WalkerRecord>,
     standing: Vec<StandingPerson>,
     sensor: [f64; 2],
+    /// The sensor point's and the deck's sensors' response metrics.
+    metrics: ResponseMetrics,
     on: std::marker::PhantomData<D>,
 }
 
@@ -551,8 +628,28 @@ impl<D> Crowd<D> {
             eta: deck.eta,
             eta_dot: deck.eta_dot,
             eta_ddot: deck.eta_ddot,
+            metrics: (0..self.metrics.channels())
+                .map(|c| {
+                    let m = &self.metrics;
+                    [m.peak(c), m.running_rms(c), m.max_running_rms(c)]
+                })
+                .collect(),
         }
     }
+}
+
+/// The weights of the response-metric channels of `points`: per point
+/// its lateral and vertical shape components per mode ([`METRIC_AXES`]).
+fn metric_channels(deck: &ModalDeck, points: &[[f64; 2]]) -> Vec<Vec<f64>> {
+    let mut samples = vec![ModeSample::default(); deck.mode_count()];
+    let mut channels = Vec::new();
+    for &[x, y] in points {
+        deck.shapes().evaluate(x, y, &mut samples);
+        for c in METRIC_AXES {
+            channels.push(samples.iter().map(|s| s.value[c]).collect());
+        }
+    }
+    channels
 }
 
 /// The sensor point on the deck of `[length, width]`, named as `names`.
@@ -615,16 +712,31 @@ impl<D: CrowdDeck> Physics for Crowd<D> {
             .iter()
             .map(|w| (w.gait, w.mass, w.setup(values.gravity, values.interaction)))
             .collect();
+        let mut points = vec![values.sensor];
+        points.extend(config.deck.sensor_points());
+        let metrics = ResponseMetrics::new(values.metrics, metric_channels(&modal, &points))?;
         let mut deck = MultiWalkerDeck::with_crowd(modal, &walkers, &crowd.standing, 0, options)?;
         // The crowd is on the deck from the start: no step response of its
         // weight (docs/crowds.md, "The deck at t = 0").
         deck.start_in_static_equilibrium()
             .map_err(|error| ParamError::new("traffic.duration", 0.0, error.to_string()))?;
+        // The metrics hold the sample at t = 0 from the start.
+        let mut metrics = metrics;
+        (deck.engine_mut())
+            .advance_sampling(0.0, &mut metrics)
+            .map_err(|error| {
+                ParamError::new(
+                    "metrics.sample_interval",
+                    values.metrics.interval,
+                    error.to_string(),
+                )
+            })?;
         Ok(Self {
             deck,
             walkers: crowd.walkers,
             standing: crowd.standing,
             sensor: values.sensor,
+            metrics,
             on: std::marker::PhantomData,
         })
     }
@@ -655,7 +767,9 @@ impl<D: CrowdDeck> Physics for Crowd<D> {
     }
 
     fn advance_to(&mut self, t: f64) -> Result<(), String> {
-        self.deck.advance_to(t).map_err(|e| e.to_string())
+        (self.deck.engine_mut())
+            .advance_sampling(t, &mut self.metrics)
+            .map_err(|e| e.to_string())
     }
 
     fn time(&self) -> f64 {
@@ -674,11 +788,28 @@ impl<D: CrowdDeck> Physics for Crowd<D> {
         rates.into_iter().nth(index)
     }
 
+    /// The deck's state, then the response metrics'.
     fn write_state(&self, out: &mut Vec<u8>) {
-        self.deck.write_state(out);
+        let mut w = Writer::append_to(out);
+        w.blob(&self.deck.state_bytes());
+        self.metrics.write(&mut w);
+        *out = w.into_bytes();
     }
 
     fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        self.deck.read_state(bytes)
+        let mut r = Reader::new(bytes);
+        let deck_bytes = r.blob("deck state")?;
+        let mut metrics = self.metrics.clone();
+        metrics.read(&mut r)?;
+        r.finish()?;
+        let mut deck = self.deck.clone();
+        deck.read_state(deck_bytes)?;
+        // Every sample up to the deck's time has been taken.
+        if metrics.next_time() < deck.time() {
+            return Err(StateError::Invalid("response metrics behind the deck"));
+        }
+        self.deck = deck;
+        self.metrics = metrics;
+        Ok(())
     }
 }

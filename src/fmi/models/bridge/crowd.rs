@@ -28,6 +28,8 @@ pub struct FileDeck {
     pub shapes: SharedShapes,
     pub length: f64,
     pub width: f64,
+    /// `(x, y)` of the file's sensors.
+    pub sensors: Vec<[f64; 2]>,
 }
 
 impl FileDeck {
@@ -38,6 +40,7 @@ impl FileDeck {
             shapes: SharedShapes(deck.shapes.clone()),
             length: deck.file.length,
             width: deck.file.width,
+            sensors: deck.sensors.iter().map(|s| [s.x, s.y]).collect(),
         }
     }
 }
@@ -89,13 +92,18 @@ impl CrowdDeck for FileDeck {
     fn extent_names(&self) -> [&'static str; 2] {
         ["length", "width"]
     }
+
+    fn sensor_points(&self) -> Vec<[f64; 2]> {
+        self.sensors.clone()
+    }
 }
 
 /// The table of the crowd on `deck`, in `HsiCrowd`'s order with the
 /// deck's rows in place of the beam's: the deck's parameters
 /// (frequencies, then damping ratios), gravity, traffic, population,
 /// standing people and sensor point, the modal outputs, the crowd's
-/// outputs and counters, then the file's sensors.
+/// outputs and counters, then the file's sensors and their response
+/// metrics.
 pub fn table(deck: &BridgeDeck) -> Table<C, O> {
     let (length, width) = (deck.file.length, deck.file.width);
     let mut rows = deck_rows::mode_parameters(deck);
@@ -109,6 +117,17 @@ pub fn table(deck: &BridgeDeck) -> Table<C, O> {
     rows.extend(deck_rows::modal_outputs(deck, &[]));
     rows.extend(hsi::crowd_outputs());
     rows.extend(deck_rows::sensor_outputs(deck, &[]));
+    for (s, sensor) in deck.sensors.iter().enumerate() {
+        let place = format!(
+            "sensor {} (x = {} m, y = {} m)",
+            sensor.name, sensor.x, sensor.y
+        );
+        rows.extend(hsi::metric_outputs(
+            &format!("sensor.{}", sensor.name),
+            &place,
+            s + 1,
+        ));
+    }
     let start = CrowdConfig {
         deck: FileDeck::of(deck),
         crowd: CrowdValues::on_length(length),

@@ -1,0 +1,107 @@
+//! The engine's sampling of `eta''` on a fixed grid from its dense output
+//! (`Engine::advance_sampling`), which the response metrics of the crowd
+//! FMUs take: the samples do not depend on how the advance is divided
+//! into communication steps, and they agree with the exact `eta''` of the
+//! coupled equations at the same instants.
+
+use hsi_walker::physics::engine::ModalSampler;
+use hsi_walker::physics::multi_deck::MultiWalkerDeck;
+use hsi_walker::physics::{BeamDeck, Gait, SolverOptions, WalkerSetup};
+
+/// Records `eta''` every `interval` seconds.
+struct Recorder {
+    interval: f64,
+    samples: Vec<Vec<f64>>,
+}
+
+impl ModalSampler for Recorder {
+    fn next_time(&self) -> f64 {
+        self.samples.len() as f64 * self.interval
+    }
+    fn interval(&self) -> f64 {
+        self.interval
+    }
+    fn take(&mut self, eta_ddot: &[f64]) {
+        self.samples.push(eta_ddot.to_vec());
+    }
+}
+
+const DURATION: f64 = 4.0;
+const INTERVAL: f64 = 1e-3;
+
+/// Twelve walkers of the three paper gaits on the paper's beam, interaction
+/// on, spread along it with their first steps spread over half a second.
+fn crowd() -> MultiWalkerDeck {
+    let length = BeamDeck::PAPER.length;
+    let walkers: Vec<_> = (0..12)
+        .map(|j| {
+            let setup = WalkerSetup {
+                start_position: length * j as f64 / 12.0,
+                start_time: 0.5 * (j as f64 * 0.618_033_988_75).fract(),
+                ..WalkerSetup::default()
+            };
+            (Gait::PAPER_GAITS[j % 3], 60.0 + 3.0 * j as f64, setup)
+        })
+        .collect();
+    let deck = BeamDeck::PAPER.build().unwrap();
+    MultiWalkerDeck::with_walkers(deck, &walkers, 0, SolverOptions::default()).unwrap()
+}
+
+/// The samples up to `DURATION` with communication points every `step`.
+fn sampled(step: f64) -> Vec<Vec<f64>> {
+    let mut deck = crowd();
+    let mut recorder = Recorder {
+        interval: INTERVAL,
+        samples: Vec::new(),
+    };
+    let count = (DURATION / step - 1e-9).ceil() as usize;
+    for k in 1..=count {
+        let t = (k as f64 * step).min(DURATION);
+        deck.engine_mut()
+            .advance_sampling(t, &mut recorder)
+            .unwrap();
+    }
+    recorder.samples
+}
+
+#[test]
+fn samples_do_not_depend_on_the_communication_grid() {
+    let one = sampled(DURATION);
+    assert_eq!(one.len(), (DURATION / INTERVAL).round() as usize + 1);
+    for step in [1e-3, 0.01, 0.137, 1.0] {
+        let other = sampled(step);
+        assert_eq!(other.len(), one.len(), "communication step {step} s");
+        let first = (0..one.len()).find(|&i| other[i] != one[i]);
+        assert!(
+            first.is_none(),
+            "communication step {step} s: sample {first:?} differs: {:?} against {:?}",
+            first.map(|i| &other[i]),
+            first.map(|i| &one[i])
+        );
+    }
+}
+
+#[test]
+fn samples_match_the_exact_accelerations_at_their_instants() {
+    let samples = sampled(0.25);
+    let mut deck = crowd();
+    let modes = samples[0].len();
+    let mut peaks = vec![0.0f64; modes];
+    let mut deviations = vec![0.0f64; modes];
+    for (i, sample) in samples.iter().enumerate() {
+        deck.advance_to(i as f64 * INTERVAL).unwrap();
+        let exact = deck.outputs().eta_ddot;
+        for k in 0..modes {
+            peaks[k] = peaks[k].max(exact[k].abs());
+            deviations[k] = deviations[k].max((sample[k] - exact[k]).abs());
+        }
+    }
+    for k in 0..modes {
+        let relative = deviations[k] / peaks[k];
+        eprintln!(
+            "mode {}: sampled eta'' within {relative:.2e} of its peak",
+            k + 1
+        );
+        assert!(relative < 1e-6, "mode {}: {relative:e}", k + 1);
+    }
+}

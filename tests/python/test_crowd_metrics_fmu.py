@@ -1,0 +1,117 @@
+"""The crowd FMU's response metrics (``sensor.peak_acceleration.*``,
+``sensor.running_rms_acceleration.*``, ``sensor.max_running_rms_acceleration.*``)
+against the same metrics computed by ``hsi_walker.comfort.metrics`` from the
+sensor acceleration recorded at every sample instant, and their
+independence from the communication step.
+
+The FMU samples the deck acceleration at ``t_i = i * dt`` from the
+integrator's dense output; the recorded signal is the exact acceleration the
+FMU reports at communication points on the same instants. Both are taken as
+linear between samples and zero before ``t = 0``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hsi_walker.comfort import metrics as recorded
+from test_crowd_fmu import Crowd, crowd_dir, crowd_fmu, crowd_md  # noqa: F401 (fixtures)
+
+AXES = "yz"
+KINDS = ("peak_acceleration", "running_rms_acceleration", "max_running_rms_acceleration")
+NAMES = [f"sensor.{kind}.{c}" for kind in KINDS for c in AXES]
+STOP, DT = 6.0, 1e-3
+# TC2 on a deck tuned near the walkers' pacing, so that both axes respond.
+REALS = {"deck.frequency[1]": 1.9, "deck.frequency[2]": 0.9, "traffic.duration": STOP}
+INTEGERS = {"traffic.class": 2, "traffic.seed": 4}
+
+
+def run(crowd_dir, crowd_md, h):
+    """The metric outputs (and the sensor acceleration) at every ``h``."""
+    crowd = Crowd(crowd_dir, crowd_md, REALS, INTEGERS)
+    crowd.start()
+    times, metric_rows, accelerations = [0.0], [crowd.real(NAMES)], [
+        crowd.real([f"sensor.acceleration.{c}" for c in AXES])]
+    for _ in range(int(round(STOP / h))):
+        crowd.step(h)
+        times.append(crowd.t)
+        metric_rows.append(crowd.real(NAMES))
+        accelerations.append(crowd.real([f"sensor.acceleration.{c}" for c in AXES]))
+    crowd.close()
+    return np.array(times), np.array(metric_rows), np.array(accelerations)
+
+
+@pytest.fixture(scope="module")
+def fine(crowd_dir, crowd_md):  # noqa: F811 (fixture)
+    return run(crowd_dir, crowd_md, DT)
+
+
+def padded(times, values):
+    """The record with zero before t = 0 (one window back, then a jump)."""
+    return (np.concatenate(([-1.0, 0.0], times)), np.concatenate(([0.0, 0.0], values)))
+
+
+def test_the_metrics_are_those_of_the_recorded_acceleration(fine):
+    times, rows, acceleration = fine
+    grid = np.arange(times.size) * DT
+    for j, c in enumerate(AXES):
+        a = acceleration[:, j]
+        scale = np.abs(a).max()
+        assert scale > 0.0, c
+        t, signal = padded(grid, a)
+        peak = np.maximum.accumulate(np.abs(a))
+        _, running = recorded.running_rms(t, signal, at=grid)
+        largest = np.maximum.accumulate(running)
+        for kind, expected in zip(KINDS, (peak, running, largest)):
+            got = rows[:, KINDS.index(kind) * 2 + j]
+            deviation = np.abs(got - expected).max() / scale
+            print(f"{kind}.{c}: within {deviation:.1e} of the peak |a| = {scale:.3g} m/s2")
+            assert deviation < 1e-6, (kind, c, deviation)
+        # The sampled maximum and the exact maximum of the running RMS of the
+        # piecewise-linear record differ by the curvature between samples.
+        exact_max, _ = recorded.max_running_rms(t, signal)
+        assert abs(rows[-1, 4 + j] - exact_max) < 1e-5 * scale
+
+
+def test_the_metrics_do_not_depend_on_the_communication_step(crowd_dir, crowd_md, fine):  # noqa: F811
+    _, fine_rows, _ = fine
+    for h in (0.1, 0.75):
+        times, rows, _ = run(crowd_dir, crowd_md, h)
+        stride = int(round(h / DT))
+        assert np.array_equal(rows, fine_rows[::stride][: len(rows)]), h
+
+
+def test_metric_settings_out_of_range_are_refused_naming_them(crowd_dir, crowd_md):  # noqa: F811
+    from fmpy.fmi1 import FMICallException
+
+    for reals, name in [
+        ({"metrics.sample_interval": 3e-3}, "metrics.sample_interval"),
+        ({"metrics.sample_interval": 0.0}, "metrics.sample_interval"),
+        ({"metrics.window": -1.0}, "metrics.window"),
+    ]:
+        crowd = Crowd(crowd_dir, crowd_md, reals)
+        with pytest.raises(FMICallException):
+            crowd.start()
+        errors = [text for status, _, text in crowd.messages if status >= 3]
+        assert any(name in text and "valid is" in text for text in errors), crowd.messages
+        crowd.fmu.freeInstance()
+
+
+def test_a_restored_state_continues_the_metrics_bit_for_bit(crowd_dir, crowd_md):  # noqa: F811
+    crowd = Crowd(crowd_dir, crowd_md, REALS, INTEGERS)
+    crowd.start()
+    for _ in range(20):
+        crowd.step(0.1)
+    state = crowd.fmu.getFMUstate()
+    t = crowd.t
+    for _ in range(15):
+        crowd.step(0.1)
+    first = crowd.real(NAMES)
+    crowd.fmu.setFMUstate(state)
+    crowd.t = t
+    for _ in range(15):
+        crowd.step(0.1)
+    assert np.array_equal(crowd.real(NAMES), first)
+    crowd.fmu.freeFMUstate(state)
+    crowd.close()
