@@ -399,7 +399,10 @@ fn the_packaged_description_and_the_run_time_table_agree() {
     assert_eq!(count("eta_ddot["), 7);
     assert_eq!(count("deck.frequency["), 7);
     assert_eq!(count("deck.damping_ratio["), 7);
-    assert_eq!(count("sensor.edge."), 9);
+    // Displacement, velocity and acceleration x/y/z, then the response
+    // metrics (peak, running RMS, its maximum) lateral and vertical.
+    assert_eq!(count("sensor.edge."), 9 + 6);
+    assert_eq!(count("sensor.edge.peak_acceleration."), 2);
     for gone in ["deck.length", "deck.width", "deck.mass_per_area"] {
         assert!(crowd_vars.iter().all(|v| v.name != gone), "{gone}");
     }

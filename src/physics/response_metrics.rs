@@ -11,15 +11,17 @@
 //! depend neither on the communication step nor on the integrator's steps.
 //! Between samples the signal is the line joining them and before `t = 0`
 //! it is zero (the deck starts at rest), exactly as
-//! `hsi_walker.comfort.metrics` takes a recorded signal: the running RMS at
-//! `t_i` is
+//! `hsi_walker.comfort.metrics` takes a recorded signal. The running RMS at
+//! `t_i` is the exact integral of the square of that piecewise-linear signal
+//! over `[t_i - T, t_i]`: with `K = floor(T / dt)` whole intervals and the
+//! rest `r = T - K dt` of the one before them,
 //!
-//! `sqrt(1/T sum_{j = i-N+1..i} dt (a_{j-1}^2 + a_{j-1} a_j + a_j^2) / 3)`,
-//! `N = T / dt`,
+//! `T ms_i = sum_{j = i-K+1..i} dt (a_{j-1}^2 + a_{j-1} a_j + a_j^2) / 3 + r (p^2 + p b + b^2) / 3`,
 //!
-//! (terms with `j < 1` are zero), the exact integral of the square of that
-//! piecewise-linear signal over the window. The peak of a piecewise-linear
-//! signal is at a sample. The metrics change only at sample instants.
+//! `b = a_{i-K}`, `p = b + (a_{i-K-1} - b) r / dt` (the line's value at
+//! `t_i - T`), terms before `t = 0` being zero. The peak of a
+//! piecewise-linear signal is at a sample. The metrics change only at
+//! sample instants.
 
 use crate::codec::{Reader, Writer};
 use crate::physics::engine::ModalSampler;
@@ -30,7 +32,7 @@ pub const DEFAULT_WINDOW: f64 = 1.0;
 /// The default sampling interval (s): the linear interpolation between
 /// samples is then within `dt^2 / 8 |a''|`, 5e-4 of the amplitude at 10 Hz.
 pub const DEFAULT_INTERVAL: f64 = 1e-3;
-/// Most samples per window: the window's squares are kept, 8 bytes each.
+/// Most samples per window: the window's samples are kept, 16 bytes each.
 pub const MAX_WINDOW_SAMPLES: usize = 1_000_000;
 
 /// The sampling interval and the running-RMS window, checked together.
@@ -38,7 +40,7 @@ pub const MAX_WINDOW_SAMPLES: usize = 1_000_000;
 pub struct MetricsSettings {
     /// `dt` (s).
     pub interval: f64,
-    /// `T` (s), a whole multiple of `dt`.
+    /// `T` (s).
     pub window: f64,
 }
 
@@ -52,9 +54,11 @@ impl Default for MetricsSettings {
 }
 
 impl MetricsSettings {
-    /// `N = T / dt`, after checking both values; the errors name the
-    /// FMU parameters `metrics.sample_interval` and `metrics.window`.
-    pub fn window_samples(&self) -> Result<usize, ParamError> {
+    /// `K = floor(T / dt)` and `r / dt`, after checking both values; the
+    /// errors name the FMU parameters `metrics.sample_interval` and
+    /// `metrics.window`. A `T / dt` within 1e-9 of an integer is taken as
+    /// that integer.
+    pub fn window_samples(&self) -> Result<(usize, f64), ParamError> {
         let Self { interval, window } = *self;
         if !(window.is_finite() && window > 0.0) {
             return Err(ParamError::new(
@@ -73,15 +77,9 @@ impl MetricsSettings {
                 ),
             ));
         }
-        let count = (window / interval).round();
-        if (count * interval - window).abs() > 1e-9 * window {
-            return Err(ParamError::new(
-                "metrics.sample_interval",
-                interval,
-                format!("a whole fraction of metrics.window = {window} s (window / interval an integer)"),
-            ));
-        }
-        Ok(count as usize)
+        let ratio = window / interval;
+        let whole = (ratio + 1e-9).floor().max(1.0);
+        Ok((whole as usize, (ratio - whole).max(0.0)))
     }
 }
 
@@ -89,11 +87,11 @@ impl MetricsSettings {
 #[derive(Clone, Debug, PartialEq)]
 struct Channel {
     weights: Vec<f64>,
-    /// The last sample.
-    last: f64,
+    /// The last `K + 2` samples, a ring indexed by sample modulo `K + 2`.
+    samples: Vec<f64>,
     peak: f64,
-    /// `int a^2` over each interval of the window, a ring indexed by the
-    /// interval's end sample modulo `N`.
+    /// `int a^2` over each of the last `K` intervals, a ring indexed by the
+    /// interval's end sample modulo `K`.
     pieces: Vec<f64>,
     /// Their sum.
     sum: f64,
@@ -101,11 +99,24 @@ struct Channel {
     max_rms: f64,
 }
 
+impl Channel {
+    /// Sample `j` (zero before the first), for `j` among the last `K + 2`.
+    fn sample(&self, j: i64) -> f64 {
+        if j < 0 {
+            0.0
+        } else {
+            self.samples[(j as u64 % self.samples.len() as u64) as usize]
+        }
+    }
+}
+
 /// Peak, running RMS and maximum running RMS of several channels (see the
 /// module documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResponseMetrics {
     settings: MetricsSettings,
+    /// `r / dt`.
+    rest: f64,
     /// Index of the next sample due.
     next: u64,
     channels: Vec<Channel>,
@@ -114,14 +125,14 @@ pub struct ResponseMetrics {
 impl ResponseMetrics {
     /// Channels of `weights` (one per mode each), nothing sampled yet.
     pub fn new(settings: MetricsSettings, weights: Vec<Vec<f64>>) -> Result<Self, ParamError> {
-        let samples = settings.window_samples()?;
+        let (whole, rest) = settings.window_samples()?;
         let channels = weights
             .into_iter()
             .map(|weights| Channel {
                 weights,
-                last: 0.0,
+                samples: vec![0.0; whole + 2],
                 peak: 0.0,
-                pieces: vec![0.0; samples],
+                pieces: vec![0.0; whole],
                 sum: 0.0,
                 rms: 0.0,
                 max_rms: 0.0,
@@ -129,6 +140,7 @@ impl ResponseMetrics {
             .collect();
         Ok(Self {
             settings,
+            rest,
             next: 0,
             channels,
         })
@@ -165,28 +177,39 @@ impl ResponseMetrics {
 
     /// Takes the sample of every channel at the next instant, from `eta''`.
     fn push(&mut self, eta_ddot: &[f64]) {
-        let index = self.next;
-        let dt = self.settings.interval;
+        let index = self.next as i64;
+        let (dt, rest) = (self.settings.interval, self.rest);
         for channel in &mut self.channels {
             let a: f64 = (channel.weights.iter().zip(eta_ddot))
                 .map(|(w, a)| w * a)
                 .sum();
             channel.peak = channel.peak.max(a.abs());
+            let whole = channel.pieces.len() as i64;
+            let size = channel.samples.len() as u64;
+            channel.samples[(index as u64 % size) as usize] = a;
             if index > 0 {
-                let size = channel.pieces.len();
-                let slot = ((index - 1) % size as u64) as usize;
-                let b = channel.last;
+                let slot = ((index - 1) % whole) as usize;
+                let b = channel.sample(index - 1);
                 let piece = dt * (b * b + b * a + a * a) / 3.0;
                 channel.sum += piece - channel.pieces[slot];
                 channel.pieces[slot] = piece;
-                if slot == size - 1 {
+                if slot as i64 == whole - 1 {
                     // Once per window, the sum afresh: no drift of rounding.
                     channel.sum = channel.pieces.iter().sum();
                 }
-                channel.rms = (channel.sum.max(0.0) / self.settings.window).sqrt();
+                // The rest of the interval before the whole ones.
+                let first = index - whole;
+                let partial = if rest > 0.0 && first >= 1 {
+                    let b = channel.sample(first);
+                    let p = b + (channel.sample(first - 1) - b) * rest;
+                    rest * dt * (p * p + p * b + b * b) / 3.0
+                } else {
+                    0.0
+                };
+                let mean_square = (channel.sum + partial).max(0.0) / self.settings.window;
+                channel.rms = mean_square.sqrt();
                 channel.max_rms = channel.max_rms.max(channel.rms);
             }
-            channel.last = a;
         }
         self.next += 1;
     }
@@ -195,11 +218,11 @@ impl ResponseMetrics {
     pub fn write(&self, w: &mut Writer) {
         w.u64(self.next);
         for channel in &self.channels {
-            w.f64(channel.last);
             w.f64(channel.peak);
             w.f64(channel.sum);
             w.f64(channel.rms);
             w.f64(channel.max_rms);
+            w.f64s(&channel.samples);
             w.f64s(&channel.pieces);
         }
     }
@@ -210,16 +233,16 @@ impl ResponseMetrics {
         let mut next = self.clone();
         next.next = r.u64("sample count")?;
         for channel in &mut next.channels {
-            channel.last = r.f64("last sample")?;
             channel.peak = r.f64("peak")?;
             channel.sum = r.f64("window sum")?;
             channel.rms = r.f64("running RMS")?;
             channel.max_rms = r.f64("maximum running RMS")?;
+            r.f64s_into(&mut channel.samples, "window samples")?;
             r.f64s_into(&mut channel.pieces, "window")?;
-            let values = [channel.last, channel.peak, channel.sum, channel.rms];
-            let finite = values.iter().chain(&channel.pieces).all(|v| v.is_finite());
-            let signs = [channel.peak, channel.rms, channel.max_rms, channel.sum];
-            if !(finite && channel.max_rms.is_finite() && signs.iter().all(|&v| v >= 0.0)) {
+            let values = [channel.peak, channel.sum, channel.rms, channel.max_rms];
+            let finite = (values.iter().chain(&channel.samples).chain(&channel.pieces))
+                .all(|v| v.is_finite());
+            if !(finite && values.iter().all(|&v| v >= 0.0)) {
                 return Err(StateError::Invalid("response metrics"));
             }
         }
@@ -335,10 +358,6 @@ mod tests {
     #[test]
     fn settings_out_of_range_are_refused_naming_the_parameter() {
         let bad = |interval, window| MetricsSettings { interval, window }.window_samples();
-        assert!(bad(3e-3, 1.0)
-            .unwrap_err()
-            .to_string()
-            .contains("metrics.sample_interval"));
         assert!(bad(0.0, 1.0)
             .unwrap_err()
             .to_string()
@@ -347,12 +366,46 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("metrics.sample_interval"));
+        assert!(bad(1e-7, 1.0)
+            .unwrap_err()
+            .to_string()
+            .contains("metrics.sample_interval"));
         assert!(bad(1e-3, f64::NAN)
             .unwrap_err()
             .to_string()
             .contains("metrics.window"));
-        assert_eq!(bad(1e-3, 1.0).unwrap(), 1000);
-        assert_eq!(bad(0.004, 2.0).unwrap(), 500);
+        assert_eq!(bad(1e-3, 1.0).unwrap(), (1000, 0.0));
+        assert_eq!(bad(0.004, 2.0).unwrap(), (500, 0.0));
+        let (whole, rest) = bad(0.3, 1.0).unwrap();
+        assert_eq!(whole, 3);
+        assert!((rest - 1.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_window_of_a_fractional_number_of_samples_takes_the_rest_of_one_interval() {
+        // dt = 0.3 s, T = 1 s: 3 whole intervals and a third of the one
+        // before. A ramp a = t: int_{t-1}^{t} s^2 ds = t^2 - t + 1/3 for
+        // t >= 1, exact for the piecewise-linear signal (the ramp is linear).
+        let settings = MetricsSettings {
+            interval: 0.3,
+            window: 1.0,
+        };
+        let mut metrics = ResponseMetrics::new(settings, vec![vec![1.0]]).unwrap();
+        for i in 0..=20 {
+            let t = i as f64 * 0.3;
+            metrics.take(&[t]);
+            let expected = if t >= 1.0 {
+                (t * t - t + 1.0 / 3.0).sqrt()
+            } else {
+                // Zero before t = 0: int_0^t s^2 ds.
+                (t * t * t / 3.0).sqrt()
+            };
+            let got = metrics.running_rms(0);
+            assert!(
+                (got - expected).abs() < 1e-12 * expected.max(1.0),
+                "t = {t}: {got} against {expected}"
+            );
+        }
     }
 
     #[test]

@@ -28,7 +28,8 @@ from test_bridge_fmu import half_sine_deck, package_fmu, paper_beam_deck
 from test_crowd_fmu import Crowd
 
 HSI_CROWD = FMU_PATH.parent / "HsiCrowd.fmu"
-COMPARED = ["eta[1]", "eta[2]", "eta[3]", "sensor.acceleration.z", "crowd.vertical_load"]
+COMPARED = ["eta[1]", "eta[2]", "eta[3]", "sensor.acceleration.z", "crowd.vertical_load",
+            "sensor.peak_acceleration.z", "sensor.max_running_rms_acceleration.y"]
 
 
 def package(deck, d: Path, model: str, lib: Path) -> Path:
@@ -134,6 +135,9 @@ def run(unpacked_fmu, model, reals, integers, interaction, stop, h):
 # standing people, 20 s, relative to each peak: eta[1..3] 1.0e-11 to
 # 2.2e-11, sensor.acceleration.z 4.8e-10, crowd.vertical_load 1.8e-11 with
 # interaction; 6.6e-12 to 1.1e-11, 9.8e-11 and 2.7e-14 with moving forces.
+# The response metrics sensor.peak_acceleration.z and
+# sensor.max_running_rms_acceleration.y: 2.6e-10 and 5.5e-12 with
+# interaction, 8.0e-11 and 5.7e-12 without.
 # 5e-9 bounds it.
 TOLERANCE = 5e-9
 
@@ -153,6 +157,25 @@ def test_the_papers_beam_as_a_deck_file_reproduces_hsi_crowd(unpacked, interacti
     deviation = np.abs(a[:, :-1] - b[:, :-1]).max(axis=0) / peak
     print(f"interaction {interaction}: relative deviation of {COMPARED}: {deviation.tolist()}")
     assert np.all(deviation < TOLERANCE), deviation
+
+
+def test_each_sensor_of_the_file_has_the_sensor_points_metrics(unpacked):
+    # quarter_edge (12.5 m, 1.5 m) sees what the sensor point sees there:
+    # the same shapes, samples and arithmetic, so the same bits.
+    mine, _ = unpacked
+    path, md = mine
+    names = [f"{kind}.{c}" for kind in ("peak_acceleration", "running_rms_acceleration",
+                                        "max_running_rms_acceleration") for c in "yz"]
+    crowd = Crowd(path, md, {"sensor.x": 12.5, "sensor.y": 1.5, "traffic.duration": 4.0},
+                  {"traffic.class": 2}, model="PaperBeamCrowd")
+    crowd.start()
+    for _ in range(8):
+        crowd.step(0.5)
+    point = crowd.real([f"sensor.{n}" for n in names])
+    named = crowd.real([f"sensor.quarter_edge.{n}" for n in names])
+    crowd.close()
+    assert np.all(point > 0.0), point
+    assert np.array_equal(point, named), (point, named)
 
 
 def test_invalid_input_is_refused_at_the_end_of_initialization(unpacked):

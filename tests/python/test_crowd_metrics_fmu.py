@@ -27,9 +27,9 @@ REALS = {"deck.frequency[1]": 1.9, "deck.frequency[2]": 0.9, "traffic.duration":
 INTEGERS = {"traffic.class": 2, "traffic.seed": 4}
 
 
-def run(crowd_dir, crowd_md, h):
+def run(crowd_dir, crowd_md, h, reals=()):
     """The metric outputs (and the sensor acceleration) at every ``h``."""
-    crowd = Crowd(crowd_dir, crowd_md, REALS, INTEGERS)
+    crowd = Crowd(crowd_dir, crowd_md, {**REALS, **dict(reals)}, INTEGERS)
     crowd.start()
     times, metric_rows, accelerations = [0.0], [crowd.real(NAMES)], [
         crowd.real([f"sensor.acceleration.{c}" for c in AXES])]
@@ -53,8 +53,17 @@ def padded(times, values):
 
 
 def test_the_metrics_are_those_of_the_recorded_acceleration(fine):
-    times, rows, acceleration = fine
-    grid = np.arange(times.size) * DT
+    check_against_the_record(*fine, DT)
+
+
+def test_a_window_of_a_fractional_number_of_samples(crowd_dir, crowd_md):  # noqa: F811
+    # 1 s / 3 ms = 333 1/3 intervals: the window takes a third of one more.
+    dt = 3e-3
+    check_against_the_record(*run(crowd_dir, crowd_md, dt, {"metrics.sample_interval": dt}), dt)
+
+
+def check_against_the_record(times, rows, acceleration, dt):
+    grid = np.arange(times.size) * dt
     for j, c in enumerate(AXES):
         a = acceleration[:, j]
         scale = np.abs(a).max()
@@ -68,10 +77,16 @@ def test_the_metrics_are_those_of_the_recorded_acceleration(fine):
             deviation = np.abs(got - expected).max() / scale
             print(f"{kind}.{c}: within {deviation:.1e} of the peak |a| = {scale:.3g} m/s2")
             assert deviation < 1e-6, (kind, c, deviation)
-        # The sampled maximum and the exact maximum of the running RMS of the
-        # piecewise-linear record differ by the curvature between samples.
+        # The maximum at the samples and the exact maximum of the running RMS
+        # of the piecewise-linear record differ by the curvature of the mean
+        # square ms between samples: |ms''| <= 4 |a| |a'| / T with |a'| <=
+        # omega |a| (the deck's modes are below 2 Hz), over (dt / 2)^2 / 2,
+        # and d rms = d ms / (2 rms).
         exact_max, _ = recorded.max_running_rms(t, signal)
-        assert abs(rows[-1, 4 + j] - exact_max) < 1e-5 * scale
+        omega = 2 * np.pi * 2.0
+        bound = omega * scale**2 * dt**2 / (4 * recorded.DEFAULT_WINDOW * exact_max)
+        gap = exact_max - rows[-1, 4 + j]
+        assert -1e-9 * scale <= gap <= bound, (exact_max, rows[-1, 4 + j], bound)
 
 
 def test_the_metrics_do_not_depend_on_the_communication_step(crowd_dir, crowd_md, fine):  # noqa: F811
@@ -86,7 +101,7 @@ def test_metric_settings_out_of_range_are_refused_naming_them(crowd_dir, crowd_m
     from fmpy.fmi1 import FMICallException
 
     for reals, name in [
-        ({"metrics.sample_interval": 3e-3}, "metrics.sample_interval"),
+        ({"metrics.sample_interval": 2.0}, "metrics.sample_interval"),
         ({"metrics.sample_interval": 0.0}, "metrics.sample_interval"),
         ({"metrics.window": -1.0}, "metrics.window"),
     ]:

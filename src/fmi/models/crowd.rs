@@ -385,7 +385,7 @@ pub fn placement_parameters<C: HasCrowd>(length: &str, half_width: &str) -> Vec<
         checked(
             "metrics.sample_interval",
             "s",
-            "Interval dt of the fixed grid t_i = i dt on which the response metrics sample the deck acceleration from the integrator's dense output; a whole fraction of metrics.window, at least metrics.window / 1e6",
+            "Interval dt of the fixed grid t_i = i dt on which the response metrics sample the deck acceleration from the integrator's dense output, in [metrics.window / 1e6, metrics.window]",
             |c: &mut CrowdValues| &mut c.metrics.interval,
         ),
         checked(
