@@ -1,5 +1,6 @@
 //! `HsiDeck`: the paper's beam (eq. 15) as a modal deck FMU with
-//! [`PORTS`] walker ports, built on [`MultiWalkerDeck`].
+//! [`PORTS`] walker ports, built on [`MultiWalkerDeck`]. Its physics
+//! ([`Deck`]) serves any [`PortsDeck`], a deck file's too.
 
 use super::rows::{self, MODE_NAMES};
 use crate::fmi::framework::{
@@ -8,7 +9,7 @@ use crate::fmi::framework::{
 };
 use crate::physics::multi_deck::{DeckOutputs, MultiWalkerDeck, PortLoad, SurfaceMotion};
 use crate::physics::simulation::Statistics;
-use crate::physics::{BeamDeck, ParamError, SolverOptions, StateError};
+use crate::physics::{BeamDeck, ModalDeck, ParamError, SolverOptions, StateError};
 use std::sync::LazyLock;
 
 /// `modelName` and `modelIdentifier`.
@@ -17,15 +18,31 @@ pub const MODEL_NAME: &str = "HsiDeck";
 /// Number of walker ports.
 pub const PORTS: usize = 4;
 
-/// Every parameter and input value: the beam and each port's load (the
+/// Every parameter and input value: the deck's and each port's load (the
 /// `force_rate` inputs are the first force rates).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DeckConfig {
-    pub deck: BeamDeck,
+pub struct DeckConfig<D = BeamDeck> {
+    pub deck: D,
     pub ports: [PortLoad; PORTS],
 }
 
-impl AsMut<[PortLoad; PORTS]> for DeckConfig {
+/// The deck a model with walker ports carries: the paper's beam
+/// ([`BeamDeck`], `HsiDeck`) or a deck file's deck
+/// ([`super::bridge::ports`]). One physics ([`Deck`]) serves both.
+pub trait PortsDeck: Clone + std::fmt::Debug + PartialEq + Send + Sync + 'static {
+    /// `modelName` of the model whose [`PortsDeck::table`] this is.
+    const NAME: &'static str;
+    /// The model's static table.
+    fn table() -> &'static Table<DeckConfig<Self>, DeckFmuOutputs>;
+    /// The model's texts.
+    fn about() -> About {
+        About::default()
+    }
+    /// The modal deck, after checking its parameters.
+    fn modal(&self) -> Result<ModalDeck, ParamError>;
+}
+
+impl<D> AsMut<[PortLoad; PORTS]> for DeckConfig<D> {
     fn as_mut(&mut self) -> &mut [PortLoad; PORTS] {
         &mut self.ports
     }
@@ -389,10 +406,13 @@ pub fn by_name(name: &str) -> Option<&'static Variable> {
 /// `HsiDeck` as one of the library's models.
 pub static DECK: ModelKind = ModelKind::of::<Deck>();
 
-/// The deck FMU's physics.
+/// The physics of a deck with walker ports: the deck `D`'s modes on
+/// [`MultiWalkerDeck`] (the paper's beam for `HsiDeck`, a deck file's
+/// deck for `<name>Deck`).
 #[derive(Clone, Debug)]
-pub struct Deck {
+pub struct Deck<D = BeamDeck> {
     deck: MultiWalkerDeck,
+    on: std::marker::PhantomData<D>,
 }
 
 impl Registered for Deck {
@@ -401,12 +421,8 @@ impl Registered for Deck {
     }
 }
 
-impl Physics for Deck {
+impl PortsDeck for BeamDeck {
     const NAME: &'static str = MODEL_NAME;
-    const INTERPOLATES_INPUTS: bool = true;
-    const OUTPUT_RATE_ORDER: i32 = 2;
-    type Config = DeckConfig;
-    type Outputs = DeckFmuOutputs;
 
     fn table() -> &'static Table<C, O> {
         &TABLE
@@ -423,13 +439,31 @@ impl Physics for Deck {
         }
     }
 
-    fn build(config: &DeckConfig, options: SolverOptions) -> Result<Self, ParamError> {
-        let deck = MultiWalkerDeck::new(config.deck.build()?, PORTS, options)?;
-        Ok(Self { deck })
+    fn modal(&self) -> Result<ModalDeck, ParamError> {
+        self.build()
+    }
+}
+
+impl<D: PortsDeck> Physics for Deck<D> {
+    const NAME: &'static str = D::NAME;
+    const INTERPOLATES_INPUTS: bool = true;
+    const OUTPUT_RATE_ORDER: i32 = 2;
+    type Config = DeckConfig<D>;
+    type Outputs = DeckFmuOutputs;
+
+    fn table() -> &'static Table<DeckConfig<D>, O> {
+        D::table()
     }
 
-    fn apply(&mut self, _old: &DeckConfig, _new: &DeckConfig) -> Result<Vec<String>, String> {
-        Ok(Vec::new())
+    fn about() -> About {
+        D::about()
+    }
+
+    fn build(config: &DeckConfig<D>, options: SolverOptions) -> Result<Self, ParamError> {
+        Ok(Self {
+            deck: MultiWalkerDeck::new(config.deck.modal()?, PORTS, options)?,
+            on: std::marker::PhantomData,
+        })
     }
 
     /// The loads from the inputs at the current time; force rates are the

@@ -5,8 +5,7 @@
 //! sensors. The physics is `HsiCrowd`'s ([`Crowd`]) on [`FileDeck`].
 
 use super::rows::{self as deck_rows, ModalState};
-use super::walker::SharedShapes;
-use super::BridgeDeck;
+use super::{BridgeDeck, FileDeck};
 use crate::fmi::framework::{About, ModelKind, Parts, Table};
 use crate::fmi::models::crowd::{
     self as hsi, Crowd, CrowdConfig, CrowdDeck, CrowdOutputs, CrowdValues, LIST_HEADING,
@@ -18,32 +17,6 @@ use std::sync::LazyLock;
 
 /// Suffix of the model identifier of a deck's crowd FMU (`<name>Crowd`).
 pub const CROWD_SUFFIX: &str = "Crowd";
-
-/// A deck file's deck under a crowd: the modes as set (modal masses the
-/// file's), its shapes and its extent, which the traffic walks and the
-/// sensor point is checked against.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FileDeck {
-    pub modes: Vec<ModalProperties>,
-    pub shapes: SharedShapes,
-    pub length: f64,
-    pub width: f64,
-    /// `(x, y)` of the file's sensors.
-    pub sensors: Vec<[f64; 2]>,
-}
-
-impl FileDeck {
-    /// The start values of `deck`.
-    pub fn of(deck: &BridgeDeck) -> Self {
-        Self {
-            modes: deck.modes.clone(),
-            shapes: SharedShapes(deck.shapes.clone()),
-            length: deck.file.length,
-            width: deck.file.width,
-            sensors: deck.sensors.iter().map(|s| [s.x, s.y]).collect(),
-        }
-    }
-}
 
 type C = CrowdConfig<FileDeck>;
 type O = CrowdOutputs;

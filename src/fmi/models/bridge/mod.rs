@@ -18,6 +18,7 @@ use crate::fmi::framework::ModelKind;
 use crate::physics::{ModalProperties, ModeSample, ModeShapes, TabulatedShapes};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
+use walker::SharedShapes;
 
 /// The deck table's file name in the FMU's `resources/`.
 pub const DECK_RESOURCE: &str = "deck.toml";
@@ -44,6 +45,32 @@ pub struct BridgeDeck {
     pub shapes: Arc<TabulatedShapes>,
     pub modes: Vec<ModalProperties>,
     pub sensors: Vec<Sensor>,
+}
+
+/// A deck file's deck as a model with ports or a crowd carries it: the
+/// modes as set (modal masses the file's), its shapes, its extent (which
+/// a crowd walks and its sensor point is checked against) and its sensors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FileDeck {
+    pub modes: Vec<ModalProperties>,
+    pub shapes: SharedShapes,
+    pub length: f64,
+    pub width: f64,
+    /// `(x, y)` of the file's sensors.
+    pub sensors: Vec<[f64; 2]>,
+}
+
+impl FileDeck {
+    /// The start values of `deck`.
+    pub fn of(deck: &BridgeDeck) -> Self {
+        Self {
+            modes: deck.modes.clone(),
+            shapes: SharedShapes(deck.shapes.clone()),
+            length: deck.file.length,
+            width: deck.file.width,
+            sensors: deck.sensors.iter().map(|s| [s.x, s.y]).collect(),
+        }
+    }
 }
 
 /// A C identifier: what FMI asks of a model identifier, and what makes a

@@ -1,42 +1,28 @@
 //! The deck of a deck file with walker ports: `HsiDeck`'s interface (the
 //! same port inputs and outputs) with one `eta`, `eta_dot`, `eta_ddot`,
 //! `deck.frequency` and `deck.damping_ratio` per mode and the file's
-//! sensors, built on [`MultiWalkerDeck`].
+//! sensors. The physics is `HsiDeck`'s ([`Deck`]) on [`FileDeck`].
 
 use super::rows::{self as deck_rows, ModalState};
-use super::walker::SharedShapes;
-use super::BridgeDeck;
-use crate::fmi::framework::{About, InputsOf, ModelKind, Parts, Physics, Table};
-use crate::fmi::models::deck::{self as hsi, DeckFmuOutputs, PORTS};
-use crate::physics::multi_deck::{MultiWalkerDeck, PortLoad};
-use crate::physics::simulation::Statistics;
-use crate::physics::{ModalProperties, ParamError, SolverOptions, StateError};
+use super::{BridgeDeck, FileDeck};
+use crate::fmi::framework::{About, ModelKind, Parts, Table};
+use crate::fmi::models::deck::{self as hsi, Deck, DeckConfig, DeckFmuOutputs, PortsDeck, PORTS};
+use crate::physics::multi_deck::PortLoad;
+use crate::physics::{ModalDeck, ModalProperties, ParamError};
 use std::sync::LazyLock;
 
-/// Every parameter and input value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct BridgePortsConfig {
-    /// Frequency and damping ratio as set; modal masses the file's.
-    pub modes: Vec<ModalProperties>,
-    pub shapes: SharedShapes,
-    pub ports: [PortLoad; PORTS],
-}
+type C = DeckConfig<FileDeck>;
+type O = DeckFmuOutputs;
 
-impl AsMut<[PortLoad; PORTS]> for BridgePortsConfig {
-    fn as_mut(&mut self) -> &mut [PortLoad; PORTS] {
-        &mut self.ports
-    }
-}
-
-impl AsMut<Vec<ModalProperties>> for BridgePortsConfig {
+impl AsMut<Vec<ModalProperties>> for C {
     fn as_mut(&mut self) -> &mut Vec<ModalProperties> {
-        &mut self.modes
+        &mut self.deck.modes
     }
 }
 
-impl AsRef<Vec<ModalProperties>> for BridgePortsConfig {
+impl AsRef<Vec<ModalProperties>> for C {
     fn as_ref(&self) -> &Vec<ModalProperties> {
-        &self.modes
+        &self.deck.modes
     }
 }
 
@@ -51,9 +37,6 @@ impl ModalState for DeckFmuOutputs {
         &self.outputs.eta_ddot
     }
 }
-
-type C = BridgePortsConfig;
-type O = DeckFmuOutputs;
 
 /// The table of `deck` with ports, in `HsiDeck`'s order: the deck's
 /// parameters, the port inputs, the modal outputs, the port outputs, the
@@ -70,9 +53,8 @@ pub fn table(deck: &BridgeDeck) -> Table<C, O> {
     }
     rows.extend(deck_rows::sensor_outputs(deck, &loads));
     rows.extend(hsi::solver_outputs());
-    let start = BridgePortsConfig {
-        modes: deck.modes.clone(),
-        shapes: SharedShapes(deck.shapes.clone()),
+    let start = DeckConfig {
+        deck: FileDeck::of(deck),
         ports: [PortLoad::default(); PORTS],
     };
     Table::new(start, rows)
@@ -102,7 +84,7 @@ fn about(deck: &BridgeDeck, name: &str) -> About {
 pub fn kind(deck: &'static BridgeDeck) -> &'static ModelKind {
     let name = super::leak(format!("{}{}", deck.name(), super::PORTS_SUFFIX));
     let table: &'static Table<C, O> = Box::leak(Box::new(table(deck)));
-    let parts = Parts::<BridgePorts> {
+    let parts = Parts::<Deck<FileDeck>> {
         name,
         about: about(deck, name),
         table,
@@ -119,18 +101,8 @@ static PAPER_BEAM_TABLE: LazyLock<Table<C, O>> = LazyLock::new(|| {
     table(Box::leak(Box::new(deck)))
 });
 
-/// The physics of a deck file's deck with walker ports.
-#[derive(Clone, Debug)]
-pub struct BridgePorts {
-    deck: MultiWalkerDeck,
-}
-
-impl Physics for BridgePorts {
+impl PortsDeck for FileDeck {
     const NAME: &'static str = "PaperBeamDeck";
-    const INTERPOLATES_INPUTS: bool = true;
-    const OUTPUT_RATE_ORDER: i32 = 2;
-    type Config = C;
-    type Outputs = O;
 
     /// The paper's beam as a deck file; a deck's own table comes with its
     /// [`kind`].
@@ -138,47 +110,7 @@ impl Physics for BridgePorts {
         &PAPER_BEAM_TABLE
     }
 
-    fn build(config: &C, options: SolverOptions) -> Result<Self, ParamError> {
-        let deck = config.shapes.deck(&config.modes)?;
-        Ok(Self {
-            deck: MultiWalkerDeck::new(deck, PORTS, options)?,
-        })
-    }
-
-    fn prepare_step(&mut self, inputs: &InputsOf<Self>) -> Result<(), String> {
-        let loads = hsi::port_loads(inputs, self.deck.time());
-        self.deck.set_loads(&loads).map_err(|e| e.to_string())
-    }
-
-    fn advance_to(&mut self, t: f64) -> Result<(), String> {
-        self.deck.advance_to(t).map_err(|e| e.to_string())
-    }
-
-    fn time(&self) -> f64 {
-        self.deck.time()
-    }
-
-    fn outputs(&self, _inputs: &InputsOf<Self>) -> O {
-        DeckFmuOutputs {
-            outputs: self.deck.outputs(),
-            statistics: self.deck.statistics(),
-        }
-    }
-
-    fn output_rates(&self, _inputs: &InputsOf<Self>, order: i32) -> Option<O> {
-        let index = usize::try_from(order).ok()?.checked_sub(1)?;
-        let rates = self.deck.output_derivatives();
-        Some(DeckFmuOutputs {
-            outputs: rates.get(index)?.clone(),
-            statistics: Statistics::default(),
-        })
-    }
-
-    fn write_state(&self, out: &mut Vec<u8>) {
-        self.deck.write_state(out);
-    }
-
-    fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        self.deck.read_state(bytes)
+    fn modal(&self) -> Result<ModalDeck, ParamError> {
+        self.shapes.deck(&self.modes)
     }
 }
