@@ -6,7 +6,7 @@
 
 use super::rows::{self as deck_rows, ModalState};
 use super::{BridgeDeck, FileDeck};
-use crate::fmi::framework::{About, ModelKind, Parts, Table};
+use crate::fmi::framework::{About, ModelKind, Table};
 use crate::fmi::models::crowd::{
     self as hsi, Crowd, CrowdConfig, CrowdDeck, CrowdOutputs, CrowdValues, LIST_HEADING,
     STANDING_HEADING,
@@ -134,17 +134,8 @@ fn about(deck: &BridgeDeck, name: &str) -> About {
 
 /// The crowd FMU of `deck`, kept for the process lifetime.
 pub fn kind(deck: &'static BridgeDeck) -> &'static ModelKind {
-    let name = super::leak(format!("{}{CROWD_SUFFIX}", deck.name()));
-    let table: &'static Table<C, O> = Box::leak(Box::new(table(deck)));
-    let parts = Parts::<Crowd<FileDeck>> {
-        name,
-        about: about(deck, name),
-        table,
-    };
-    ModelKind::leak(
-        parts,
-        vec![(super::DECK_RESOURCE.to_owned(), deck.text.clone())],
-    )
+    let about = |name: &str| about(deck, name);
+    super::leak_kind::<Crowd<FileDeck>>(deck, CROWD_SUFFIX, table(deck), about)
 }
 
 static PAPER_BEAM_TABLE: LazyLock<Table<C, O>> = LazyLock::new(|| {

@@ -14,7 +14,7 @@ pub mod rows;
 pub mod walker;
 
 use crate::deck_file::{self, DeckFile};
-use crate::fmi::framework::ModelKind;
+use crate::fmi::framework::{About, ModelKind, Parts, Physics, Table};
 use crate::physics::{ModalProperties, ModeSample, ModeShapes, TabulatedShapes};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
@@ -246,6 +246,24 @@ fn resources_readme(deck: &BridgeDeck, name: &str) -> String {
 /// A text kept for the process lifetime (each deck's tables are made once).
 fn leak(text: String) -> &'static str {
     Box::leak(text.into_boxed_str())
+}
+
+/// The model `<deck name><suffix>` of `deck` with physics `P`: its table
+/// and texts (`about` gets the model's name), the deck table in its
+/// resources; kept for the process lifetime.
+fn leak_kind<P: Physics>(
+    deck: &'static BridgeDeck,
+    suffix: &str,
+    table: Table<P::Config, P::Outputs>,
+    about: impl FnOnce(&str) -> About,
+) -> &'static ModelKind {
+    let name = leak(format!("{}{suffix}", deck.name()));
+    let parts = Parts::<P> {
+        name,
+        about: about(name),
+        table: Box::leak(Box::new(table)),
+    };
+    ModelKind::leak(parts, vec![(DECK_RESOURCE.to_owned(), deck.text.clone())])
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 
 use super::rows::{self as deck_rows, ModalState};
 use super::{BridgeDeck, FileDeck};
-use crate::fmi::framework::{About, ModelKind, Parts, Table};
+use crate::fmi::framework::{About, ModelKind, Table};
 use crate::fmi::models::deck::{self as hsi, Deck, DeckConfig, DeckFmuOutputs, PortsDeck, PORTS};
 use crate::physics::multi_deck::PortLoad;
 use crate::physics::{ModalDeck, ModalProperties, ParamError};
@@ -82,17 +82,8 @@ fn about(deck: &BridgeDeck, name: &str) -> About {
 
 /// The coupling FMU of `deck`, kept for the process lifetime.
 pub fn kind(deck: &'static BridgeDeck) -> &'static ModelKind {
-    let name = super::leak(format!("{}{}", deck.name(), super::PORTS_SUFFIX));
-    let table: &'static Table<C, O> = Box::leak(Box::new(table(deck)));
-    let parts = Parts::<Deck<FileDeck>> {
-        name,
-        about: about(deck, name),
-        table,
-    };
-    ModelKind::leak(
-        parts,
-        vec![(super::DECK_RESOURCE.to_owned(), deck.text.clone())],
-    )
+    let about = |name: &str| about(deck, name);
+    super::leak_kind::<Deck<FileDeck>>(deck, super::PORTS_SUFFIX, table(deck), about)
 }
 
 static PAPER_BEAM_TABLE: LazyLock<Table<C, O>> = LazyLock::new(|| {

@@ -5,7 +5,7 @@
 
 use super::rows::{self as deck_rows, ModalState};
 use super::BridgeDeck;
-use crate::fmi::framework::{About, InputsOf, ModelKind, Parts, Physics, Table};
+use crate::fmi::framework::{About, InputsOf, ModelKind, Physics, Table};
 use crate::fmi::models::rows::{self, WalkerValues};
 use crate::fmi::models::walker::{self as hsi, WalkerOutputs};
 use crate::physics::{
@@ -140,16 +140,7 @@ pub(super) fn deck_page(deck: &BridgeDeck, page: &str) -> String {
 
 /// The walker FMU of `deck`, kept for the process lifetime.
 pub fn kind(deck: &'static BridgeDeck) -> &'static ModelKind {
-    let table: &'static Table<C, O> = Box::leak(Box::new(table(deck)));
-    let parts = Parts::<BridgeWalker> {
-        name: super::leak(deck.name().to_owned()),
-        about: about(deck),
-        table,
-    };
-    ModelKind::leak(
-        parts,
-        vec![(super::DECK_RESOURCE.to_owned(), deck.text.clone())],
-    )
+    super::leak_kind::<BridgeWalker>(deck, "", table(deck), |_| about(deck))
 }
 
 /// The paper's beam (eq. 15) tabulated at 201 stations as a deck file
