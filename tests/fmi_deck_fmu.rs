@@ -357,7 +357,8 @@ fn the_packaged_description_and_the_run_time_table_agree() {
             assert_eq!((x.name.as_str(), x.value_reference), (t.name, t.vr));
         }
     }
-    // Per mode: three outputs and two parameters; per sensor nine outputs.
+    // Per mode: three outputs and two parameters; per sensor nine outputs
+    // of its motion and six response metrics.
     let walker_vars = (kinds.walker.variables)();
     let count = |prefix: &str| {
         walker_vars
@@ -369,7 +370,8 @@ fn the_packaged_description_and_the_run_time_table_agree() {
     assert_eq!(count("eta_ddot["), 7);
     assert_eq!(count("deck.frequency["), 7);
     assert_eq!(count("deck.damping_ratio["), 7);
-    assert_eq!(count("sensor.edge."), 9);
+    assert_eq!(count("sensor.edge."), 9 + 6);
+    assert_eq!(count("metrics."), 2);
     // HsiWalker's walker interface, same names and meanings.
     for v in walker::VARIABLES.iter() {
         let deck_only = v.name.starts_with("deck.") || v.name.starts_with("eta");

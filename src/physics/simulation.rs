@@ -4,7 +4,7 @@
 
 use crate::physics::deck::ModalDeck;
 use crate::physics::derivatives::walker_derivatives;
-use crate::physics::engine::Engine;
+use crate::physics::engine::{Engine, ModalSampler};
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
 pub use crate::physics::integrator::{SolverOptions, Statistics};
@@ -94,6 +94,16 @@ impl Simulation {
     /// Advances the coupled state to `t_end >= time()`.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
         self.engine.advance_to(t_end)
+    }
+
+    /// [`Simulation::advance_to`], sampling `eta''` on the way
+    /// ([`Engine::advance_sampling`]).
+    pub fn advance_sampling(
+        &mut self,
+        t_end: f64,
+        sampler: &mut impl ModalSampler,
+    ) -> Result<(), SimError> {
+        self.engine.advance_sampling(t_end, sampler)
     }
 
     /// The outputs at `time()`.

@@ -165,6 +165,43 @@ def test_sensors_are_the_shapes_at_their_points_times_the_modal_state(bridge):
         assert np.max(np.abs(res[f"sensor.{sensor.name}.acceleration.y"] - y)) <= 1e-13 * scale
 
 
+def test_each_sensor_has_the_response_metrics_of_its_acceleration(bridge):
+    # The walker crossing the deck file's beam; the metrics sample the
+    # acceleration every 1 ms from the dense output, the record below is the
+    # exact acceleration the FMU reports at 1 ms communication points: the
+    # same instants (hsi_walker.comfort.metrics, zero before t = 0).
+    from hsi_walker.comfort import metrics as recorded
+
+    kinds = ("peak_acceleration", "running_rms_acceleration", "max_running_rms_acceleration")
+    names = [f"sensor.{s.name}.{k}.{c}" for s in SENSORS for k in kinds for c in "yz"]
+    motion = [f"sensor.{s.name}.acceleration.{c}" for s in SENSORS for c in "yz"]
+    from fmpy import simulate_fmu
+
+    def run(h):
+        return simulate_fmu(str(bridge["PaperBeam"]), stop_time=12.0, output_interval=h,
+                            output=names + motion)
+
+    fine, coarse = run(1e-3), run(0.1)
+    grid = np.arange(fine["time"].size) * 1e-3
+    assert np.allclose(fine["time"], grid, rtol=0, atol=1e-9)
+    for sensor in SENSORS:
+        for c in "yz":
+            a = fine[f"sensor.{sensor.name}.acceleration.{c}"]
+            scale = np.max(np.abs(a))
+            _, running = recorded.running_rms(np.concatenate(([-1.0, 0.0], grid)),
+                                              np.concatenate(([0.0, 0.0], a)), at=grid)
+            expected = {"peak_acceleration": np.maximum.accumulate(np.abs(a)),
+                        "running_rms_acceleration": running,
+                        "max_running_rms_acceleration": np.maximum.accumulate(running)}
+            for kind, values in expected.items():
+                got = fine[f"sensor.{sensor.name}.{kind}.{c}"]
+                assert np.max(np.abs(got - values)) < 1e-7 * scale, (sensor.name, kind, c)
+    # The same values on a 0.1 s grid, bit for bit.
+    stride = 100
+    for n in names:
+        assert np.array_equal(coarse[n], fine[n][::stride][: coarse[n].size]), n
+
+
 REFUSAL = r"""
 import sys
 from fmpy import read_model_description

@@ -2,15 +2,15 @@
 //! drawn from the traffic parameters at the end of initialization
 //! ([`crate::traffic`]) and solved with the deck on [`MultiWalkerDeck`].
 
+use super::metrics::{self, HasMetrics};
 use super::rows::{self, MODE_NAMES};
-use crate::codec::{Reader, Writer};
 use crate::fmi::description;
 use crate::fmi::framework::{
     axis, read, About, InputsOf, ModelKind, Physics, Range, Registered, Row, Table, Variable,
 };
 use crate::physics::deck::ModeSample;
 use crate::physics::derivatives::{differentiate, Continuous};
-use crate::physics::engine::{Engine, Instant, ModalSampler};
+use crate::physics::engine::{Engine, Instant};
 use crate::physics::multi_deck::MultiWalkerDeck;
 use crate::physics::outputs::deck_outputs;
 use crate::physics::response_metrics::{MetricsSettings, ResponseMetrics};
@@ -215,8 +215,26 @@ pub struct CrowdOutputs {
     pub walkers_on_deck: u64,
     pub walkers: u64,
     pub statistics: Statistics,
-    /// Per channel ([`metric_channels`]): peak, running RMS and its maximum.
+    /// Per channel ([`metrics::channels`]): peak, running RMS and its maximum.
     pub metrics: Vec<[f64; 3]>,
+}
+
+impl HasMetrics for CrowdOutputs {
+    fn metric_values(&self) -> &[[f64; 3]] {
+        &self.metrics
+    }
+}
+
+impl<D> AsMut<MetricsSettings> for CrowdConfig<D> {
+    fn as_mut(&mut self) -> &mut MetricsSettings {
+        &mut self.crowd.metrics
+    }
+}
+
+impl<D> AsRef<MetricsSettings> for CrowdConfig<D> {
+    fn as_ref(&self) -> &MetricsSettings {
+        &self.crowd.metrics
+    }
 }
 
 impl Continuous for CrowdOutputs {
@@ -382,65 +400,7 @@ pub fn placement_parameters<C: HasCrowd>(length: &str, half_width: &str) -> Vec<
             format!("Lateral position of the sensor point, in [-{half_width}, {half_width}]"),
             |c: &mut CrowdValues| &mut c.sensor[1],
         ),
-        checked(
-            "metrics.sample_interval",
-            "s",
-            "Interval dt of the fixed grid t_i = i dt on which the response metrics sample the deck acceleration from the integrator's dense output, in [metrics.window / 1e6, metrics.window]",
-            |c: &mut CrowdValues| &mut c.metrics.interval,
-        ),
-        checked(
-            "metrics.window",
-            "s",
-            "Window T of the running RMS (> 0; 1 s in HiVoSS and ISO 2631-1)",
-            |c: &mut CrowdValues| &mut c.metrics.window,
-        ),
     ]
-}
-
-/// The response-metric channels of a sensor: lateral (`y`) then vertical
-/// (`z`), each at index `2 s + c - 1` for sensor `s` (0: the sensor point,
-/// then the deck's sensors) and component `c` = 1, 2.
-pub const METRIC_AXES: [usize; 2] = [1, 2];
-
-/// The response-metric outputs of sensor `s` ([`METRIC_AXES`]), named
-/// `<prefix>.peak_acceleration.y` etc.; `place` says where the sensor is.
-pub fn metric_outputs<C: 'static>(prefix: &str, place: &str, s: usize) -> Vec<Row<C, O>> {
-    let kinds: [(&str, &str, usize); 3] = [
-        (
-            "peak_acceleration",
-            "Largest |a| so far of the deck acceleration",
-            0,
-        ),
-        (
-            "running_rms_acceleration",
-            "Running RMS over the last metrics.window (ISO 2631-1 eq. 4, linear integration) of the deck acceleration",
-            1,
-        ),
-        (
-            "max_running_rms_acceleration",
-            "Largest running RMS so far (the MTVV of ISO 2631-1 without frequency weighting) of the deck acceleration",
-            2,
-        ),
-    ];
-    let mut rows = Vec::new();
-    for (kind, what, index) in kinds {
-        for (channel, &c) in METRIC_AXES.iter().enumerate() {
-            let channel = 2 * s + channel;
-            rows.push(
-                Row::output(
-                    format!("{prefix}.{kind}.{}", axis(c)),
-                    "m/s2",
-                    format!(
-                        "{what} at {place}, {} component, sampled every metrics.sample_interval from t = 0 from the integrator's dense output (independent of the communication step; the signal is linear between samples and zero before t = 0); held between samples",
-                        axis(c)
-                    ),
-                    move |o: &O| o.metrics.get(channel).map_or(f64::NAN, |m| m[index]),
-                )
-                .piecewise_constant(),
-            );
-        }
-    }
-    rows
 }
 
 /// `gravity`.
@@ -512,7 +472,7 @@ pub fn crowd_outputs<C: 'static>() -> Vec<Row<C, O>> {
             move |o: &O| o.sensor_acceleration[c],
         ));
     }
-    out.extend(metric_outputs("sensor", "(sensor.x, sensor.y)", 0));
+    out.extend(metrics::metric_outputs("sensor", "(sensor.x, sensor.y)", 0));
     out.push(Row::output(
         "crowd.vertical_load",
         "N",
@@ -548,6 +508,7 @@ fn table() -> Table<CrowdConfig, O> {
     rows.extend(traffic_parameters());
     rows.extend(population_parameters());
     rows.extend(placement_parameters("deck.length", "deck.width/2"));
+    rows.extend(metrics::metric_parameters());
     rows.extend(modal_outputs());
     rows.extend(crowd_outputs());
     Table::new(CrowdConfig::DEFAULT, rows)
@@ -628,28 +589,9 @@ impl<D> Crowd<D> {
             eta: deck.eta,
             eta_dot: deck.eta_dot,
             eta_ddot: deck.eta_ddot,
-            metrics: (0..self.metrics.channels())
-                .map(|c| {
-                    let m = &self.metrics;
-                    [m.peak(c), m.running_rms(c), m.max_running_rms(c)]
-                })
-                .collect(),
+            metrics: metrics::values(&self.metrics),
         }
     }
-}
-
-/// The weights of the response-metric channels of `points`: per point
-/// its lateral and vertical shape components per mode ([`METRIC_AXES`]).
-fn metric_channels(deck: &ModalDeck, points: &[[f64; 2]]) -> Vec<Vec<f64>> {
-    let mut samples = vec![ModeSample::default(); deck.mode_count()];
-    let mut channels = Vec::new();
-    for &[x, y] in points {
-        deck.shapes().evaluate(x, y, &mut samples);
-        for c in METRIC_AXES {
-            channels.push(samples.iter().map(|s| s.value[c]).collect());
-        }
-    }
-    channels
 }
 
 /// The sensor point on the deck of `[length, width]`, named as `names`.
@@ -714,7 +656,7 @@ impl<D: CrowdDeck> Physics for Crowd<D> {
             .collect();
         let mut points = vec![values.sensor];
         points.extend(config.deck.sensor_points());
-        let metrics = ResponseMetrics::new(values.metrics, metric_channels(&modal, &points))?;
+        let metrics = ResponseMetrics::new(values.metrics, metrics::channels(&modal, &points))?;
         let mut deck = MultiWalkerDeck::with_crowd(modal, &walkers, &crowd.standing, 0, options)?;
         // The crowd is on the deck from the start: no step response of its
         // weight (docs/crowds.md, "The deck at t = 0").
@@ -790,26 +732,16 @@ impl<D: CrowdDeck> Physics for Crowd<D> {
 
     /// The deck's state, then the response metrics'.
     fn write_state(&self, out: &mut Vec<u8>) {
-        let mut w = Writer::append_to(out);
-        w.blob(&self.deck.state_bytes());
-        self.metrics.write(&mut w);
-        *out = w.into_bytes();
+        metrics::write_state(&self.deck.state_bytes(), &self.metrics, out);
     }
 
     fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        let mut r = Reader::new(bytes);
-        let deck_bytes = r.blob("deck state")?;
-        let mut metrics = self.metrics.clone();
-        metrics.read(&mut r)?;
-        r.finish()?;
-        let mut deck = self.deck.clone();
-        deck.read_state(deck_bytes)?;
-        // Every sample up to the deck's time has been taken.
-        if metrics.next_time() < deck.time() {
-            return Err(StateError::Invalid("response metrics behind the deck"));
-        }
-        self.deck = deck;
-        self.metrics = metrics;
-        Ok(())
+        metrics::read_state(
+            bytes,
+            &mut self.deck,
+            &mut self.metrics,
+            |deck, b| deck.read_state(b),
+            |deck| deck.time(),
+        )
     }
 }

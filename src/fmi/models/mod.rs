@@ -8,6 +8,7 @@
 pub mod bridge;
 pub mod crowd;
 pub mod deck;
+pub mod metrics;
 pub mod pedestrian;
 pub mod rows;
 pub mod walker;

@@ -38,6 +38,15 @@ impl AsMut<BeamDeck> for WalkerConfig {
 pub struct WalkerOutputs {
     pub outputs: Outputs,
     pub statistics: Statistics,
+    /// The response metrics of a deck file's sensors (none on the paper's
+    /// beam), per channel ([`super::metrics::channels`]).
+    pub metrics: Vec<[f64; 3]>,
+}
+
+impl super::metrics::HasMetrics for WalkerOutputs {
+    fn metric_values(&self) -> &[[f64; 3]] {
+        &self.metrics
+    }
 }
 
 type O = WalkerOutputs;
@@ -370,6 +379,7 @@ impl Physics for Walker {
         WalkerOutputs {
             outputs: self.simulation.outputs(),
             statistics: self.simulation.statistics(),
+            metrics: Vec::new(),
         }
     }
 
@@ -380,6 +390,7 @@ impl Physics for Walker {
         Some(WalkerOutputs {
             outputs: rates.get(index)?.clone(),
             statistics: Statistics::default(),
+            metrics: Vec::new(),
         })
     }
 

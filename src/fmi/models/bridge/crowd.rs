@@ -11,6 +11,7 @@ use crate::fmi::models::crowd::{
     self as hsi, Crowd, CrowdConfig, CrowdDeck, CrowdOutputs, CrowdValues, LIST_HEADING,
     STANDING_HEADING,
 };
+use crate::fmi::models::metrics;
 use crate::physics::{ModalDeck, ModalProperties, ParamError};
 use crate::traffic::WalkerRecord;
 use std::sync::LazyLock;
@@ -87,20 +88,12 @@ pub fn table(deck: &BridgeDeck) -> Table<C, O> {
         &format!("length = {length} m"),
         &format!("width/2 = {} m", width / 2.0),
     ));
+    rows.extend(metrics::metric_parameters());
     rows.extend(deck_rows::modal_outputs(deck, &[]));
     rows.extend(hsi::crowd_outputs());
     rows.extend(deck_rows::sensor_outputs(deck, &[]));
-    for (s, sensor) in deck.sensors.iter().enumerate() {
-        let place = format!(
-            "sensor {} (x = {} m, y = {} m)",
-            sensor.name, sensor.x, sensor.y
-        );
-        rows.extend(hsi::metric_outputs(
-            &format!("sensor.{}", sensor.name),
-            &place,
-            s + 1,
-        ));
-    }
+    // After the sensor point's: its metrics come first.
+    rows.extend(deck_rows::sensor_metric_outputs(deck, 1));
     let start = CrowdConfig {
         deck: FileDeck::of(deck),
         crowd: CrowdValues::on_length(length),

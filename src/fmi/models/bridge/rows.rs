@@ -5,6 +5,7 @@
 
 use super::BridgeDeck;
 use crate::fmi::framework::{axis, read, Range, Row};
+use crate::fmi::models::metrics::{self, HasMetrics};
 use crate::physics::ModalProperties;
 
 /// The modal state an outputs type carries.
@@ -164,6 +165,24 @@ pub fn sensor_outputs<C: 'static, O: ModalState>(
                 });
             }
         }
+    }
+    rows
+}
+
+/// The response metrics of each of `deck`'s sensors, whose channels follow
+/// those of `before` other sensors ([`metrics::metric_outputs`]).
+pub fn sensor_metric_outputs<C: 'static, O: HasMetrics + 'static>(
+    deck: &BridgeDeck,
+    before: usize,
+) -> Vec<Row<C, O>> {
+    let mut rows = Vec::new();
+    for (s, sensor) in deck.sensors.iter().enumerate() {
+        let place = format!(
+            "sensor {} (x = {} m, y = {} m)",
+            sensor.name, sensor.x, sensor.y
+        );
+        let prefix = format!("sensor.{}", sensor.name);
+        rows.extend(metrics::metric_outputs(&prefix, &place, before + s));
     }
     rows
 }

@@ -6,8 +6,10 @@
 use super::rows::{self as deck_rows, ModalState};
 use super::BridgeDeck;
 use crate::fmi::framework::{About, InputsOf, ModelKind, Physics, Table};
+use crate::fmi::models::metrics;
 use crate::fmi::models::rows::{self, WalkerValues};
 use crate::fmi::models::walker::{self as hsi, WalkerOutputs};
+use crate::physics::response_metrics::{MetricsSettings, ResponseMetrics};
 use crate::physics::{
     ModalDeck, ModalProperties, ParamError, Simulation, SolverOptions, StateError, TabulatedShapes,
 };
@@ -38,6 +40,21 @@ pub struct BridgeWalkerConfig {
     /// Frequency and damping ratio as set; modal masses the file's.
     pub modes: Vec<ModalProperties>,
     pub shapes: SharedShapes,
+    /// `(x, y)` of the file's sensors, whose response metrics are output.
+    pub sensors: Vec<[f64; 2]>,
+    pub metrics: MetricsSettings,
+}
+
+impl AsMut<MetricsSettings> for BridgeWalkerConfig {
+    fn as_mut(&mut self) -> &mut MetricsSettings {
+        &mut self.metrics
+    }
+}
+
+impl AsRef<MetricsSettings> for BridgeWalkerConfig {
+    fn as_ref(&self) -> &MetricsSettings {
+        &self.metrics
+    }
 }
 
 impl AsMut<WalkerValues> for BridgeWalkerConfig {
@@ -75,7 +92,8 @@ type O = WalkerOutputs;
 
 /// The table of the walker on `deck`, in `HsiWalker`'s order: walker
 /// inputs, start parameters, the deck's parameters, gravity, interaction,
-/// the modal outputs, contact and COM, the sensors, then the status.
+/// the metrics' settings, the modal outputs, contact and COM, the sensors
+/// and their response metrics, then the status.
 pub fn table(deck: &BridgeDeck) -> Table<C, O> {
     let loads = ["walker.mass".to_owned()];
     let mut rows = rows::walker_inputs();
@@ -83,14 +101,18 @@ pub fn table(deck: &BridgeDeck) -> Table<C, O> {
     rows.extend(deck_rows::mode_parameters(deck));
     rows.push(rows::gravity());
     rows.push(hsi::interaction_flag());
+    rows.extend(metrics::metric_parameters());
     rows.extend(deck_rows::modal_outputs(deck, &loads));
     rows.extend(hsi::walker_outputs());
     rows.extend(deck_rows::sensor_outputs(deck, &loads));
+    rows.extend(deck_rows::sensor_metric_outputs(deck, 0));
     rows.extend(hsi::status_outputs());
     let start = BridgeWalkerConfig {
         walker: WalkerValues::default(),
         modes: deck.modes.clone(),
         shapes: SharedShapes(deck.shapes.clone()),
+        sensors: deck.sensors.iter().map(|s| [s.x, s.y]).collect(),
+        metrics: MetricsSettings::default(),
     };
     Table::new(start, rows)
 }
@@ -174,6 +196,8 @@ static PAPER_BEAM_TABLE: LazyLock<Table<C, O>> = LazyLock::new(|| table(&PAPER_B
 #[derive(Clone, Debug)]
 pub struct BridgeWalker {
     simulation: Simulation,
+    /// The response metrics of the file's sensors.
+    metrics: ResponseMetrics,
 }
 
 impl Physics for BridgeWalker {
@@ -191,8 +215,21 @@ impl Physics for BridgeWalker {
     fn build(config: &C, options: SolverOptions) -> Result<Self, ParamError> {
         let w = &config.walker;
         let deck = config.shapes.deck(&config.modes)?;
-        let simulation = Simulation::new(deck, w.setup, w.gait, w.mass, options)?;
-        Ok(Self { simulation })
+        let channels = metrics::channels(&deck, &config.sensors);
+        let mut metrics = ResponseMetrics::new(config.metrics, channels)?;
+        let mut simulation = Simulation::new(deck, w.setup, w.gait, w.mass, options)?;
+        // The metrics hold the sample at t = 0 from the start.
+        (simulation.advance_sampling(0.0, &mut metrics)).map_err(|e| {
+            ParamError::new(
+                "metrics.sample_interval",
+                config.metrics.interval,
+                e.to_string(),
+            )
+        })?;
+        Ok(Self {
+            simulation,
+            metrics,
+        })
     }
 
     fn apply(&mut self, old: &C, new: &C) -> Result<Vec<String>, String> {
@@ -200,7 +237,9 @@ impl Physics for BridgeWalker {
     }
 
     fn advance_to(&mut self, t: f64) -> Result<(), String> {
-        self.simulation.advance_to(t).map_err(|e| e.to_string())
+        (self.simulation)
+            .advance_sampling(t, &mut self.metrics)
+            .map_err(|e| e.to_string())
     }
 
     fn time(&self) -> f64 {
@@ -211,6 +250,7 @@ impl Physics for BridgeWalker {
         WalkerOutputs {
             outputs: self.simulation.outputs(),
             statistics: self.simulation.statistics(),
+            metrics: metrics::values(&self.metrics),
         }
     }
 
@@ -220,6 +260,7 @@ impl Physics for BridgeWalker {
         Some(WalkerOutputs {
             outputs: rates.get(index)?.clone(),
             statistics: Default::default(),
+            metrics: Vec::new(),
         })
     }
 
@@ -227,12 +268,19 @@ impl Physics for BridgeWalker {
         hsi::walker_events(before, after, time)
     }
 
+    /// The walker's and deck's state, then the response metrics'.
     fn write_state(&self, out: &mut Vec<u8>) {
-        self.simulation.write_state(out);
+        metrics::write_state(&self.simulation.state_bytes(), &self.metrics, out);
     }
 
     fn read_state(&mut self, bytes: &[u8]) -> Result<(), StateError> {
-        self.simulation.read_state(bytes)
+        metrics::read_state(
+            bytes,
+            &mut self.simulation,
+            &mut self.metrics,
+            |simulation, b| simulation.read_state(b),
+            |simulation| simulation.time(),
+        )
     }
 
     fn check_restored(&self, config: &C) -> Result<(), String> {
