@@ -358,7 +358,7 @@ fn the_packaged_description_and_the_run_time_table_agree() {
         }
     }
     // Per mode: three outputs and two parameters; per sensor nine outputs
-    // of its motion and six response metrics.
+    // of its motion and eight response metrics.
     let walker_vars = (kinds.walker.variables)();
     let count = |prefix: &str| {
         walker_vars
@@ -370,7 +370,7 @@ fn the_packaged_description_and_the_run_time_table_agree() {
     assert_eq!(count("eta_ddot["), 7);
     assert_eq!(count("deck.frequency["), 7);
     assert_eq!(count("deck.damping_ratio["), 7);
-    assert_eq!(count("sensor.edge."), 9 + 6);
+    assert_eq!(count("sensor.edge."), 9 + 8);
     assert_eq!(count("metrics."), 2);
     // HsiWalker's walker interface, same names and meanings.
     for v in walker::VARIABLES.iter() {
@@ -402,8 +402,8 @@ fn the_packaged_description_and_the_run_time_table_agree() {
     assert_eq!(count("deck.frequency["), 7);
     assert_eq!(count("deck.damping_ratio["), 7);
     // Displacement, velocity and acceleration x/y/z, then the response
-    // metrics (peak, running RMS, its maximum) lateral and vertical.
-    assert_eq!(count("sensor.edge."), 9 + 6);
+    // metrics (peak, running RMS, its maximum, MTVV) lateral and vertical.
+    assert_eq!(count("sensor.edge."), 9 + 8);
     assert_eq!(count("sensor.edge.peak_acceleration."), 2);
     for gone in ["deck.length", "deck.width", "deck.mass_per_area"] {
         assert!(crowd_vars.iter().all(|v| v.name != gone), "{gone}");

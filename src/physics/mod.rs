@@ -34,6 +34,7 @@ pub mod stepper;
 pub mod tabulated;
 pub mod walker;
 pub mod walker_breaks;
+pub mod weighting;
 
 pub use deck::{BeamDeck, ModalDeck, ModalProperties, ModeSample, ModeShapes};
 pub use error::{ParamError, SimError, StateError};

@@ -1,7 +1,9 @@
 //! Response metrics of deck accelerations, the quantities the comfort
 //! criteria of the design guides bound: the peak `|a|`, the running RMS
 //! over a window `T` (ISO 2631-1:1997 eq. (4), linear integration, `T = 1 s`
-//! by default as in HiVoSS) and its largest value so far.
+//! by default as in HiVoSS), its largest value so far, and the same of the
+//! frequency-weighted signal (the MTVV, ISO 2631-1:1997 eq. (5); the
+//! weightings are [`crate::physics::weighting`]).
 //!
 //! Each channel is one component of the acceleration at one deck point,
 //! `a = sum_k w_k eta_k''` with `w_k` that component of mode `k`'s shape
@@ -26,6 +28,7 @@
 use crate::codec::{Reader, Writer};
 use crate::physics::engine::ModalSampler;
 use crate::physics::error::{ParamError, StateError};
+use crate::physics::weighting::{Weighting, WeightingFilter};
 
 /// The running-RMS window of HiVoSS and ISO 2631-1 (s).
 pub const DEFAULT_WINDOW: f64 = 1.0;
@@ -83,10 +86,9 @@ impl MetricsSettings {
     }
 }
 
-/// One channel's weights and metrics.
+/// The peak and running RMS of one sampled signal.
 #[derive(Clone, Debug, PartialEq)]
-struct Channel {
-    weights: Vec<f64>,
+struct Signal {
     /// The last `K + 2` samples, a ring indexed by sample modulo `K + 2`.
     samples: Vec<f64>,
     peak: f64,
@@ -99,7 +101,18 @@ struct Channel {
     max_rms: f64,
 }
 
-impl Channel {
+impl Signal {
+    fn new(whole: usize) -> Self {
+        Self {
+            samples: vec![0.0; whole + 2],
+            peak: 0.0,
+            pieces: vec![0.0; whole],
+            sum: 0.0,
+            rms: 0.0,
+            max_rms: 0.0,
+        }
+    }
+
     /// Sample `j` (zero before the first), for `j` among the last `K + 2`.
     fn sample(&self, j: i64) -> f64 {
         if j < 0 {
@@ -108,10 +121,93 @@ impl Channel {
             self.samples[(j as u64 % self.samples.len() as u64) as usize]
         }
     }
+
+    /// Takes sample `index`, `a` (see the module documentation).
+    fn push(&mut self, index: i64, a: f64, settings: &MetricsSettings, rest: f64) {
+        let dt = settings.interval;
+        self.peak = self.peak.max(a.abs());
+        let whole = self.pieces.len() as i64;
+        let size = self.samples.len() as u64;
+        self.samples[(index as u64 % size) as usize] = a;
+        if index == 0 {
+            return;
+        }
+        let slot = ((index - 1) % whole) as usize;
+        let b = self.sample(index - 1);
+        let piece = dt * (b * b + b * a + a * a) / 3.0;
+        self.sum += piece - self.pieces[slot];
+        self.pieces[slot] = piece;
+        if slot as i64 == whole - 1 {
+            // Once per window, the sum afresh: no drift of rounding.
+            self.sum = self.pieces.iter().sum();
+        }
+        // The rest of the interval before the whole ones.
+        let first = index - whole;
+        let partial = if rest > 0.0 && first >= 1 {
+            let b = self.sample(first);
+            let p = b + (self.sample(first - 1) - b) * rest;
+            rest * dt * (p * p + p * b + b * b) / 3.0
+        } else {
+            0.0
+        };
+        self.rms = ((self.sum + partial).max(0.0) / settings.window).sqrt();
+        self.max_rms = self.max_rms.max(self.rms);
+    }
+
+    fn write(&self, w: &mut Writer) {
+        w.f64(self.peak);
+        w.f64(self.sum);
+        w.f64(self.rms);
+        w.f64(self.max_rms);
+        w.f64s(&self.samples);
+        w.f64s(&self.pieces);
+    }
+
+    fn read(&mut self, r: &mut Reader<'_>) -> Result<(), StateError> {
+        self.peak = r.f64("peak")?;
+        self.sum = r.f64("window sum")?;
+        self.rms = r.f64("running RMS")?;
+        self.max_rms = r.f64("maximum running RMS")?;
+        r.f64s_into(&mut self.samples, "window samples")?;
+        r.f64s_into(&mut self.pieces, "window")?;
+        let values = [self.peak, self.sum, self.rms, self.max_rms];
+        let finite =
+            (values.iter().chain(&self.samples).chain(&self.pieces)).all(|v| v.is_finite());
+        if !(finite && values.iter().all(|&v| v >= 0.0)) {
+            return Err(StateError::Invalid("response metrics"));
+        }
+        Ok(())
+    }
 }
 
-/// Peak, running RMS and maximum running RMS of several channels (see the
-/// module documentation).
+/// The weighted signal of a channel: its filter, the filter's state and
+/// the weighted signal's metrics.
+#[derive(Clone, Debug, PartialEq)]
+struct Weighted {
+    filter: WeightingFilter,
+    state: Vec<f64>,
+    signal: Signal,
+}
+
+/// One channel: its weights, the signal's metrics and, if it has a
+/// frequency weighting, the weighted signal's.
+#[derive(Clone, Debug, PartialEq)]
+struct Channel {
+    weights: Vec<f64>,
+    raw: Signal,
+    weighted: Option<Weighted>,
+}
+
+/// What a channel measures: `a = sum_k weights[k] eta_k''`, and the
+/// weighting whose MTVV is kept beside (if any).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelSpec {
+    pub weights: Vec<f64>,
+    pub weighting: Option<Weighting>,
+}
+
+/// Peak, running RMS and maximum running RMS of several channels, and the
+/// MTVV of their weighted signals (see the module documentation).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ResponseMetrics {
     settings: MetricsSettings,
@@ -123,19 +219,22 @@ pub struct ResponseMetrics {
 }
 
 impl ResponseMetrics {
-    /// Channels of `weights` (one per mode each), nothing sampled yet.
-    pub fn new(settings: MetricsSettings, weights: Vec<Vec<f64>>) -> Result<Self, ParamError> {
+    /// The channels of `specs`, nothing sampled yet.
+    pub fn new(settings: MetricsSettings, specs: Vec<ChannelSpec>) -> Result<Self, ParamError> {
         let (whole, rest) = settings.window_samples()?;
-        let channels = weights
+        let channels = specs
             .into_iter()
-            .map(|weights| Channel {
-                weights,
-                samples: vec![0.0; whole + 2],
-                peak: 0.0,
-                pieces: vec![0.0; whole],
-                sum: 0.0,
-                rms: 0.0,
-                max_rms: 0.0,
+            .map(|spec| Channel {
+                weights: spec.weights,
+                raw: Signal::new(whole),
+                weighted: spec.weighting.map(|weighting| {
+                    let filter = WeightingFilter::new(&weighting, settings.interval);
+                    Weighted {
+                        state: vec![0.0; filter.order()],
+                        filter,
+                        signal: Signal::new(whole),
+                    }
+                }),
             })
             .collect();
         Ok(Self {
@@ -162,53 +261,43 @@ impl ResponseMetrics {
 
     /// Largest `|a|` of channel `c` so far (0 before the first sample).
     pub fn peak(&self, c: usize) -> f64 {
-        self.channels[c].peak
+        self.channels[c].raw.peak
     }
 
     /// Running RMS of channel `c` at the last sample.
     pub fn running_rms(&self, c: usize) -> f64 {
-        self.channels[c].rms
+        self.channels[c].raw.rms
     }
 
     /// Largest running RMS of channel `c` at the samples so far.
     pub fn max_running_rms(&self, c: usize) -> f64 {
-        self.channels[c].max_rms
+        self.channels[c].raw.max_rms
+    }
+
+    /// The MTVV of channel `c` (ISO 2631-1:1997 eq. 5): the largest running
+    /// RMS of its weighted signal so far; NaN without a weighting.
+    pub fn mtvv(&self, c: usize) -> f64 {
+        (self.channels[c].weighted.as_ref()).map_or(f64::NAN, |w| w.signal.max_rms)
     }
 
     /// Takes the sample of every channel at the next instant, from `eta''`.
     fn push(&mut self, eta_ddot: &[f64]) {
         let index = self.next as i64;
-        let (dt, rest) = (self.settings.interval, self.rest);
         for channel in &mut self.channels {
             let a: f64 = (channel.weights.iter().zip(eta_ddot))
                 .map(|(w, a)| w * a)
                 .sum();
-            channel.peak = channel.peak.max(a.abs());
-            let whole = channel.pieces.len() as i64;
-            let size = channel.samples.len() as u64;
-            channel.samples[(index as u64 % size) as usize] = a;
-            if index > 0 {
-                let slot = ((index - 1) % whole) as usize;
-                let b = channel.sample(index - 1);
-                let piece = dt * (b * b + b * a + a * a) / 3.0;
-                channel.sum += piece - channel.pieces[slot];
-                channel.pieces[slot] = piece;
-                if slot as i64 == whole - 1 {
-                    // Once per window, the sum afresh: no drift of rounding.
-                    channel.sum = channel.pieces.iter().sum();
-                }
-                // The rest of the interval before the whole ones.
-                let first = index - whole;
-                let partial = if rest > 0.0 && first >= 1 {
-                    let b = channel.sample(first);
-                    let p = b + (channel.sample(first - 1) - b) * rest;
-                    rest * dt * (p * p + p * b + b * b) / 3.0
+            let previous = channel.raw.sample(index - 1);
+            channel.raw.push(index, a, &self.settings, self.rest);
+            if let Some(weighted) = &mut channel.weighted {
+                let value = if index == 0 {
+                    weighted.filter.start(a)
                 } else {
-                    0.0
+                    weighted.filter.step(&mut weighted.state, previous, a)
                 };
-                let mean_square = (channel.sum + partial).max(0.0) / self.settings.window;
-                channel.rms = mean_square.sqrt();
-                channel.max_rms = channel.max_rms.max(channel.rms);
+                weighted
+                    .signal
+                    .push(index, value, &self.settings, self.rest);
             }
         }
         self.next += 1;
@@ -218,12 +307,11 @@ impl ResponseMetrics {
     pub fn write(&self, w: &mut Writer) {
         w.u64(self.next);
         for channel in &self.channels {
-            w.f64(channel.peak);
-            w.f64(channel.sum);
-            w.f64(channel.rms);
-            w.f64(channel.max_rms);
-            w.f64s(&channel.samples);
-            w.f64s(&channel.pieces);
+            channel.raw.write(w);
+            if let Some(weighted) = &channel.weighted {
+                w.f64s(&weighted.state);
+                weighted.signal.write(w);
+            }
         }
     }
 
@@ -233,17 +321,13 @@ impl ResponseMetrics {
         let mut next = self.clone();
         next.next = r.u64("sample count")?;
         for channel in &mut next.channels {
-            channel.peak = r.f64("peak")?;
-            channel.sum = r.f64("window sum")?;
-            channel.rms = r.f64("running RMS")?;
-            channel.max_rms = r.f64("maximum running RMS")?;
-            r.f64s_into(&mut channel.samples, "window samples")?;
-            r.f64s_into(&mut channel.pieces, "window")?;
-            let values = [channel.peak, channel.sum, channel.rms, channel.max_rms];
-            let finite = (values.iter().chain(&channel.samples).chain(&channel.pieces))
-                .all(|v| v.is_finite());
-            if !(finite && values.iter().all(|&v| v >= 0.0)) {
-                return Err(StateError::Invalid("response metrics"));
+            channel.raw.read(r)?;
+            if let Some(weighted) = &mut channel.weighted {
+                r.f64s_into(&mut weighted.state, "weighting filter")?;
+                if !weighted.state.iter().all(|v| v.is_finite()) {
+                    return Err(StateError::Invalid("weighting filter"));
+                }
+                weighted.signal.read(r)?;
             }
         }
         *self = next;
@@ -268,10 +352,19 @@ impl ModalSampler for ResponseMetrics {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::weighting::WK;
+
+    /// One channel of weight 1, with Wk.
+    fn unit_channel() -> Vec<ChannelSpec> {
+        vec![ChannelSpec {
+            weights: vec![1.0],
+            weighting: Some(WK),
+        }]
+    }
 
     /// Feeds `signal(t_i)` through one channel of weight 1 up to `end`.
     fn run(settings: MetricsSettings, end: f64, signal: impl Fn(f64) -> f64) -> ResponseMetrics {
-        let mut metrics = ResponseMetrics::new(settings, vec![vec![1.0]]).unwrap();
+        let mut metrics = ResponseMetrics::new(settings, unit_channel()).unwrap();
         while metrics.next_time() <= end {
             let a = signal(metrics.next_time());
             metrics.take(&[a]);
@@ -390,7 +483,7 @@ mod tests {
             interval: 0.3,
             window: 1.0,
         };
-        let mut metrics = ResponseMetrics::new(settings, vec![vec![1.0]]).unwrap();
+        let mut metrics = ResponseMetrics::new(settings, unit_channel()).unwrap();
         for i in 0..=20 {
             let t = i as f64 * 0.3;
             metrics.take(&[t]);
@@ -416,7 +509,7 @@ mod tests {
         let mut w = Writer::new();
         first.write(&mut w);
         let bytes = w.into_bytes();
-        let mut second = ResponseMetrics::new(settings, vec![vec![1.0]]).unwrap();
+        let mut second = ResponseMetrics::new(settings, unit_channel()).unwrap();
         second.read(&mut Reader::new(&bytes)).unwrap();
         for metrics in [&mut first, &mut second] {
             while metrics.next_time() <= 3.0 {

@@ -172,7 +172,10 @@ def test_each_sensor_has_the_response_metrics_of_its_acceleration(bridge):
     # same instants (hsi_walker.comfort.metrics, zero before t = 0).
     from hsi_walker.comfort import metrics as recorded
 
-    kinds = ("peak_acceleration", "running_rms_acceleration", "max_running_rms_acceleration")
+    from hsi_walker.comfort import weighting
+
+    kinds = ("peak_acceleration", "running_rms_acceleration", "max_running_rms_acceleration",
+             "mtvv")
     names = [f"sensor.{s.name}.{k}.{c}" for s in SENSORS for k in kinds for c in "yz"]
     motion = [f"sensor.{s.name}.acceleration.{c}" for s in SENSORS for c in "yz"]
     from fmpy import simulate_fmu
@@ -188,11 +191,15 @@ def test_each_sensor_has_the_response_metrics_of_its_acceleration(bridge):
         for c in "yz":
             a = fine[f"sensor.{sensor.name}.acceleration.{c}"]
             scale = np.max(np.abs(a))
-            _, running = recorded.running_rms(np.concatenate(([-1.0, 0.0], grid)),
-                                              np.concatenate(([0.0, 0.0], a)), at=grid)
+            t = np.concatenate(([-1.0, 0.0], grid))
+            signal = np.concatenate(([0.0, 0.0], a))
+            _, running = recorded.running_rms(t, signal, at=grid)
+            weighted = weighting.weigh(t, signal, {"y": "Wd", "z": "Wk"}[c])
+            _, weighted_running = recorded.running_rms(t, weighted, at=grid)
             expected = {"peak_acceleration": np.maximum.accumulate(np.abs(a)),
                         "running_rms_acceleration": running,
-                        "max_running_rms_acceleration": np.maximum.accumulate(running)}
+                        "max_running_rms_acceleration": np.maximum.accumulate(running),
+                        "mtvv": np.maximum.accumulate(weighted_running)}
             for kind, values in expected.items():
                 got = fine[f"sensor.{sensor.name}.{kind}.{c}"]
                 assert np.max(np.abs(got - values)) < 1e-7 * scale, (sensor.name, kind, c)

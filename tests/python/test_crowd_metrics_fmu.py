@@ -1,6 +1,7 @@
 """The crowd FMU's response metrics (``sensor.peak_acceleration.*``,
-``sensor.running_rms_acceleration.*``, ``sensor.max_running_rms_acceleration.*``)
-against the same metrics computed by ``hsi_walker.comfort.metrics`` from the
+``sensor.running_rms_acceleration.*``, ``sensor.max_running_rms_acceleration.*``,
+``sensor.mtvv.*``) against the same metrics computed by
+``hsi_walker.comfort.metrics`` and ``hsi_walker.comfort.weighting`` from the
 sensor acceleration recorded at every sample instant, and their
 independence from the communication step.
 
@@ -16,10 +17,13 @@ import numpy as np
 import pytest
 
 from hsi_walker.comfort import metrics as recorded
+from hsi_walker.comfort import weighting
 from test_crowd_fmu import Crowd, crowd_dir, crowd_fmu, crowd_md  # noqa: F401 (fixtures)
 
 AXES = "yz"
-KINDS = ("peak_acceleration", "running_rms_acceleration", "max_running_rms_acceleration")
+KINDS = ("peak_acceleration", "running_rms_acceleration", "max_running_rms_acceleration",
+         "mtvv")
+WEIGHTINGS = {"y": "Wd", "z": "Wk"}
 NAMES = [f"sensor.{kind}.{c}" for kind in KINDS for c in AXES]
 STOP, DT = 6.0, 1e-3
 # TC2 on a deck tuned near the walkers' pacing, so that both axes respond.
@@ -72,7 +76,10 @@ def check_against_the_record(times, rows, acceleration, dt):
         peak = np.maximum.accumulate(np.abs(a))
         _, running = recorded.running_rms(t, signal, at=grid)
         largest = np.maximum.accumulate(running)
-        for kind, expected in zip(KINDS, (peak, running, largest)):
+        weighted = weighting.weigh(t, signal, WEIGHTINGS[c])
+        _, weighted_running = recorded.running_rms(t, weighted, at=grid)
+        mtvv = np.maximum.accumulate(weighted_running)
+        for kind, expected in zip(KINDS, (peak, running, largest, mtvv)):
             got = rows[:, KINDS.index(kind) * 2 + j]
             deviation = np.abs(got - expected).max() / scale
             print(f"{kind}.{c}: within {deviation:.1e} of the peak |a| = {scale:.3g} m/s2")

@@ -216,11 +216,11 @@ pub struct CrowdOutputs {
     pub walkers: u64,
     pub statistics: Statistics,
     /// Per channel ([`metrics::channels`]): peak, running RMS and its maximum.
-    pub metrics: Vec<[f64; 3]>,
+    pub metrics: Vec<super::metrics::MetricValues>,
 }
 
 impl HasMetrics for CrowdOutputs {
-    fn metric_values(&self) -> &[[f64; 3]] {
+    fn metric_values(&self) -> &[super::metrics::MetricValues] {
         &self.metrics
     }
 }

@@ -1,25 +1,30 @@
 //! The response metrics as FMU variables, for the models that output them
 //! (the crowd FMUs and a deck file's walker): the parameters
 //! `metrics.sample_interval` and `metrics.window`, per sensor the rows
-//! `<prefix>.peak_acceleration.y/z`, `.running_rms_acceleration.y/z` and
-//! `.max_running_rms_acceleration.y/z`, and the metrics' part of the FMU
-//! state. The metrics themselves are [`crate::physics::response_metrics`].
+//! `<prefix>.peak_acceleration.y/z`, `.running_rms_acceleration.y/z`,
+//! `.max_running_rms_acceleration.y/z` and `.mtvv.y/z` (Wd lateral, Wk
+//! vertical, as ISO 2631-1 weights whole-body vibration of standing
+//! people), and the metrics' part of the FMU state. The metrics themselves are [`crate::physics::response_metrics`].
 
 use crate::codec::{Reader, Writer};
 use crate::fmi::framework::{axis, Range, Row};
 use crate::physics::deck::ModeSample;
 use crate::physics::engine::ModalSampler;
-use crate::physics::response_metrics::{MetricsSettings, ResponseMetrics};
+use crate::physics::response_metrics::{ChannelSpec, MetricsSettings, ResponseMetrics};
+use crate::physics::weighting::{Weighting, WD, WK};
 use crate::physics::{ModalDeck, StateError};
 
 /// The components a sensor's metrics cover: lateral (`y`) then vertical
-/// (`z`). Sensor `s` has channels `2 s` and `2 s + 1`.
-pub const METRIC_AXES: [usize; 2] = [1, 2];
+/// (`z`), with their ISO 2631-1 weightings. Sensor `s` has channels `2 s`
+/// and `2 s + 1`.
+pub const METRIC_AXES: [(usize, Weighting); 2] = [(1, WD), (2, WK)];
 
-/// Outputs that carry the metrics: per channel the peak, the running RMS
-/// and its maximum.
+/// Per channel: the peak, the running RMS, its maximum and the MTVV.
+pub type MetricValues = [f64; 4];
+
+/// Outputs that carry the metrics.
 pub trait HasMetrics {
-    fn metric_values(&self) -> &[[f64; 3]];
+    fn metric_values(&self) -> &[MetricValues];
 }
 
 /// `metrics.sample_interval` and `metrics.window`.
@@ -55,7 +60,7 @@ pub fn metric_outputs<C: 'static, O: HasMetrics + 'static>(
     place: &str,
     s: usize,
 ) -> Vec<Row<C, O>> {
-    let kinds: [(&str, &str, usize); 3] = [
+    let kinds: [(&str, &str, usize); 4] = [
         (
             "peak_acceleration",
             "Largest |a| so far of the deck acceleration",
@@ -71,10 +76,15 @@ pub fn metric_outputs<C: 'static, O: HasMetrics + 'static>(
             "Largest running RMS so far (the MTVV of ISO 2631-1 without frequency weighting) of the deck acceleration",
             2,
         ),
+        (
+            "mtvv",
+            "MTVV (ISO 2631-1:1997 eq. 5): the largest running RMS so far of the deck acceleration weighted by Wd (y) or Wk (z) of ISO 2631-1 (ISO 8041 filters, applied to the piecewise-linear signal from rest)",
+            3,
+        ),
     ];
     let mut rows = Vec::new();
     for (kind, what, index) in kinds {
-        for (offset, &c) in METRIC_AXES.iter().enumerate() {
+        for (offset, &(c, _)) in METRIC_AXES.iter().enumerate() {
             let channel = 2 * s + offset;
             rows.push(
                 Row::output(
@@ -97,28 +107,32 @@ pub fn metric_outputs<C: 'static, O: HasMetrics + 'static>(
     rows
 }
 
-/// The channels' weights at `points`: per point its lateral and vertical
-/// shape components per mode ([`METRIC_AXES`]).
-pub fn channels(deck: &ModalDeck, points: &[[f64; 2]]) -> Vec<Vec<f64>> {
+/// The channels at `points`: per point its lateral and vertical shape
+/// components per mode, with their weightings ([`METRIC_AXES`]).
+pub fn channels(deck: &ModalDeck, points: &[[f64; 2]]) -> Vec<ChannelSpec> {
     let mut samples = vec![ModeSample::default(); deck.mode_count()];
     let mut channels = Vec::new();
     for &[x, y] in points {
         deck.shapes().evaluate(x, y, &mut samples);
-        for c in METRIC_AXES {
-            channels.push(samples.iter().map(|s| s.value[c]).collect());
+        for (c, weighting) in METRIC_AXES {
+            channels.push(ChannelSpec {
+                weights: samples.iter().map(|s| s.value[c]).collect(),
+                weighting: Some(weighting),
+            });
         }
     }
     channels
 }
 
-/// Every channel's peak, running RMS and maximum running RMS.
-pub fn values(metrics: &ResponseMetrics) -> Vec<[f64; 3]> {
+/// Every channel's peak, running RMS, maximum running RMS and MTVV.
+pub fn values(metrics: &ResponseMetrics) -> Vec<MetricValues> {
     (0..metrics.channels())
         .map(|c| {
             [
                 metrics.peak(c),
                 metrics.running_rms(c),
                 metrics.max_running_rms(c),
+                metrics.mtvv(c),
             ]
         })
         .collect()

@@ -40,11 +40,11 @@ pub struct WalkerOutputs {
     pub statistics: Statistics,
     /// The response metrics of a deck file's sensors (none on the paper's
     /// beam), per channel ([`super::metrics::channels`]).
-    pub metrics: Vec<[f64; 3]>,
+    pub metrics: Vec<super::metrics::MetricValues>,
 }
 
 impl super::metrics::HasMetrics for WalkerOutputs {
-    fn metric_values(&self) -> &[[f64; 3]] {
+    fn metric_values(&self) -> &[super::metrics::MetricValues] {
         &self.metrics
     }
 }
