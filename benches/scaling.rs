@@ -21,7 +21,11 @@
 //!   starting 30 m before the deck and walking on past its far end, so that
 //!   most of the crowd is off the deck at any instant.
 //!
-//! `cargo bench --bench scaling -- modes` prints the first table only.
+//! `cargo bench --bench scaling -- modes` prints the first table only,
+//! `-- crowd` the walkers' table only; `case=1000x20` keeps the rows of
+//! that many walkers and modes (or `case=1000x20on`, `case=1000x20off`),
+//! and `fast` leaves out the run at tolerance 1e-12 (no error column), for
+//! profiling one case.
 
 use hsi_walker::deck_file::{DeckFile, SampleLayout};
 use hsi_walker::physics::half_sines::half_sine_deck;
@@ -121,7 +125,40 @@ fn run(case: &Case, tolerance: f64) -> (Vec<Vec<f64>>, f64, MultiWalkerDeck) {
     (series, start.elapsed().as_secs_f64(), sim)
 }
 
-fn row(label: &str, case: &Case) {
+/// The command line's filters (see the module documentation).
+struct Filter {
+    case: Option<String>,
+    fast: bool,
+}
+
+impl Filter {
+    fn from_args() -> Self {
+        let mut filter = Filter {
+            case: None,
+            fast: false,
+        };
+        for arg in std::env::args().skip(1) {
+            if let Some(case) = arg.strip_prefix("case=") {
+                filter.case = Some(case.to_string());
+            } else if arg == "fast" {
+                filter.fast = true;
+            }
+        }
+        filter
+    }
+
+    /// Whether the row of `count` walkers on `modes` modes is kept.
+    fn keeps(&self, count: usize, modes: usize, interaction: bool) -> bool {
+        let Some(case) = &self.case else {
+            return true;
+        };
+        let name = format!("{count}x{modes}");
+        let switch = if interaction { "on" } else { "off" };
+        *case == name || *case == format!("{name}{switch}")
+    }
+}
+
+fn row(label: &str, case: &Case, fast: bool) {
     let repetitions = if case.walkers.len() >= 100 { 1 } else { 3 };
     let mut best = f64::INFINITY;
     let mut last = None;
@@ -131,7 +168,11 @@ fn row(label: &str, case: &Case) {
         last = Some((series, sim));
     }
     let (series, sim) = last.unwrap();
-    let (converged, _, _) = run(case, 1e-12);
+    let converged = if fast {
+        series.clone()
+    } else {
+        run(case, 1e-12).0
+    };
     let mut error = 0.0f64;
     for mode in 0..case.modes {
         let peak = converged.iter().fold(0.0f64, |m, e| m.max(e[mode].abs()));
@@ -175,14 +216,53 @@ fn header(title: &str) {
 fn main() {
     let only_traffic = std::env::args().skip(1).any(|a| a == "traffic");
     let only_modes = std::env::args().skip(1).any(|a| a == "modes");
+    let only_crowd = std::env::args().skip(1).any(|a| a == "crowd");
+    let filter = Filter::from_args();
     println!(
         "communication step {STEP} s, tolerance {:e}; error against tolerance 1e-12",
         SolverOptions::DEFAULT_TOLERANCE
     );
     if only_traffic {
-        traffic_table();
+        traffic_table(filter.fast);
         return;
     }
+    if !only_crowd && filter.case.is_none() {
+        modes_table(filter.fast);
+    }
+    if only_modes {
+        return;
+    }
+    header("walkers spread over the deck, 10 modes (and 1000 on 20)");
+    for (count, modes, duration) in [
+        (1, 10, 20.0),
+        (10, 10, 20.0),
+        (100, 10, 5.0),
+        (1000, 10, 1.0),
+        (1000, 20, 1.0),
+    ] {
+        for interaction in [true, false] {
+            if !filter.keeps(count, modes, interaction) {
+                continue;
+            }
+            let case = Case {
+                modes,
+                stations: None,
+                walkers: crowd(count, interaction),
+                duration,
+            };
+            let label = format!(
+                "{count} x {modes} modes, {}",
+                if interaction { "on" } else { "off" }
+            );
+            row(&label, &case, filter.fast);
+        }
+    }
+    if !only_crowd && filter.case.is_none() {
+        traffic_table(filter.fast);
+    }
+}
+
+fn modes_table(fast: bool) {
     header("one walker (gait 2, 100 kg, interaction on), 40 s crossing");
     for (modes, stations) in [
         (3, None),
@@ -202,37 +282,11 @@ fn main() {
             None => format!("{modes} modes"),
             Some(spacing) => format!("{modes} modes, deck file {spacing} m"),
         };
-        row(&label, &case);
+        row(&label, &case, fast);
     }
-    if only_modes {
-        return;
-    }
-    header("walkers spread over the deck, 10 modes (and 1000 on 20)");
-    for (count, modes, duration) in [
-        (1, 10, 20.0),
-        (10, 10, 20.0),
-        (100, 10, 5.0),
-        (1000, 10, 1.0),
-        (1000, 20, 1.0),
-    ] {
-        for interaction in [true, false] {
-            let case = Case {
-                modes,
-                stations: None,
-                walkers: crowd(count, interaction),
-                duration,
-            };
-            let label = format!(
-                "{count} x {modes} modes, {}",
-                if interaction { "on" } else { "off" }
-            );
-            row(&label, &case);
-        }
-    }
-    traffic_table();
 }
 
-fn traffic_table() {
+fn traffic_table(fast: bool) {
     header("Poisson traffic: 120 walkers at 2/s from 30 m before the deck, 10 modes, 60 s");
     for interaction in [true, false] {
         let case = Case {
@@ -242,6 +296,6 @@ fn traffic_table() {
             duration: 60.0,
         };
         let label = format!("traffic, {}", if interaction { "on" } else { "off" });
-        row(&label, &case);
+        row(&label, &case, fast);
     }
 }
