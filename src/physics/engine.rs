@@ -593,6 +593,8 @@ impl Engine {
         ports.update_effective(time, &self.deck, &self.coefficients);
         self.walkers = walkers;
         self.event_breaks.fill(f64::NAN);
+        // Every walker's share is made afresh from the restored schedules.
+        self.active.clear();
         self.ports = ports;
         self.time = time;
         self.stepper = stepper;

@@ -50,34 +50,55 @@ pub struct FrozenLoad {
     com_from_eta: Vec<Vector3<f64>>,
     com_from_rate: Vec<Vector3<f64>>,
     /// Many walkers: the walkers carried (interaction on) and the people
-    /// standing, one entry each.
-    carried: Vec<Carried>,
+    /// standing, one entry each, laid out entry by entry and within an
+    /// entry component by component over the modes (see [`Carried`]).
+    carried: Carried,
     solver: Solver,
     /// The factors of `I + U V^T` (dense) or `I + V^T U` (Woodbury).
     factors: Lu,
 }
 
-/// A walker or a standing person whose mass the deck carries, at one node.
+/// The walkers and standing people whose mass the deck carries, at one
+/// node: for entry `c`, component `i` and mode `k`, `phi_k(x_s)` at
+/// `shapes[(3 c + i) n + k]`, `c_k` and `d_k` of the module documentation
+/// at `coefficients[(6 c + i) n + k]` and `[(6 c + 3 + i) n + k]`, and the
+/// column of `U`, `m_c B_c`, at `pushed[(3 c + i) n + k]`: each loop over
+/// the modes runs over contiguous values.
 #[derive(Clone, Debug, Default)]
 struct Carried {
-    source: Source,
-    /// `phi_k(x_s)`, `c_k` and `d_k` of the module documentation, per mode.
-    at_footprint: Vec<Vector3<f64>>,
-    from_eta: Vec<Vector3<f64>>,
-    from_rate: Vec<Vector3<f64>>,
+    count: usize,
+    shapes: Vec<f64>,
+    coefficients: Vec<f64>,
+    pushed: Vec<f64>,
 }
 
-/// Whose mass a [`Carried`] entry is: an index into the loading's walkers
-/// or standing people.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Source {
-    Walker(usize),
-    Standing(usize),
-}
+impl Carried {
+    /// Room for one more entry on `n` modes; its index.
+    fn push(&mut self, n: usize) -> usize {
+        let c = self.count;
+        self.count += 1;
+        self.shapes.resize(3 * n * self.count, 0.0);
+        self.coefficients.resize(6 * n * self.count, 0.0);
+        self.pushed.resize(3 * n * self.count, 0.0);
+        c
+    }
 
-impl Default for Source {
-    fn default() -> Self {
-        Source::Walker(0)
+    /// Entry `c`'s shapes, coefficients and column of `U` for mode `k`.
+    fn set(
+        &mut self,
+        n: usize,
+        c: usize,
+        k: usize,
+        shape: &Vector3<f64>,
+        (from_eta, from_rate): (Vector3<f64>, Vector3<f64>),
+        pushed: Vector3<f64>,
+    ) {
+        for i in 0..3 {
+            self.shapes[(3 * c + i) * n + k] = shape[i];
+            self.coefficients[(6 * c + i) * n + k] = from_eta[i];
+            self.coefficients[(6 * c + 3 + i) * n + k] = from_rate[i];
+            self.pushed[(3 * c + i) * n + k] = pushed[i];
+        }
     }
 }
 
@@ -189,14 +210,6 @@ impl Loading<'_> {
         Ok(())
     }
 
-    /// `m B` and `m` of a carried entry.
-    fn carried_mass(&self, source: Source) -> (&[Vector3<f64>], f64) {
-        match source {
-            Source::Walker(j) => (&self.walkers[j].rows, self.walkers[j].mass),
-            Source::Standing(s) => (&self.standing[s].rows, self.standing[s].mass),
-        }
-    }
-
     /// [`Loading::freeze`] for any number of walkers and no ports.
     fn freeze_walkers(
         &self,
@@ -206,8 +219,9 @@ impl Loading<'_> {
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
         frozen.constant.fill(0.0);
-        let mut count = 0;
-        for (j, walker) in self.walkers.iter().enumerate() {
+        let carried = &mut frozen.carried;
+        carried.count = 0;
+        for walker in self.walkers {
             let Some(motion) = walker.loading_motion() else {
                 continue;
             };
@@ -219,45 +233,31 @@ impl Loading<'_> {
             if !(walker.interaction && walker.mass != 0.0) {
                 continue;
             }
-            if frozen.carried.len() == count {
-                frozen.carried.push(Carried::default());
-            }
-            let carried = &mut frozen.carried[count];
-            count += 1;
-            carried.source = Source::Walker(j);
+            let c = carried.push(n);
             let [x, y] = reference.footprint();
             let samples = scratch.samples();
             self.deck.shapes().evaluate(x, y, samples);
-            carried.at_footprint.resize(n, Vector3::zeros());
-            carried.from_eta.resize(n, Vector3::zeros());
-            carried.from_rate.resize(n, Vector3::zeros());
-            for (k, (sample, mode)) in samples.iter().zip(self.coefficients).enumerate() {
-                let (from_eta, from_rate) = state_coefficients(&reference, sample, mode);
-                carried.at_footprint[k] = sample.value;
-                carried.from_eta[k] = from_eta;
-                carried.from_rate[k] = from_rate;
+            let modes = samples.iter().zip(self.coefficients).zip(&walker.rows);
+            for (k, ((sample, mode), row)) in modes.enumerate() {
+                let coefficients = state_coefficients(&reference, sample, mode);
+                carried.set(n, c, k, &sample.value, coefficients, row * walker.mass);
             }
         }
-        for (s, person) in self.standing.iter().enumerate() {
+        for person in self.standing {
             for (u, row) in frozen.constant.iter_mut().zip(&person.rows) {
                 *u += row.dot(&person.weight);
             }
-            if frozen.carried.len() == count {
-                frozen.carried.push(Carried::default());
-            }
-            let carried = &mut frozen.carried[count];
-            count += 1;
-            carried.source = Source::Standing(s);
-            carried.at_footprint.clear();
-            carried.from_eta.clear();
-            carried.from_rate.clear();
-            for (sample, mode) in person.at_point.iter().zip(self.coefficients) {
-                carried.at_footprint.push(sample.value);
-                carried.from_eta.push(-sample.value * mode.omega_squared);
-                carried.from_rate.push(-sample.value * mode.two_zeta_omega);
+            let c = carried.push(n);
+            let modes = (person.at_point.iter().zip(self.coefficients)).zip(&person.rows);
+            for (k, ((sample, mode), row)) in modes.enumerate() {
+                let coefficients = (
+                    -sample.value * mode.omega_squared,
+                    -sample.value * mode.two_zeta_omega,
+                );
+                carried.set(n, c, k, &sample.value, coefficients, row * person.mass);
             }
         }
-        frozen.carried.truncate(count);
+        let count = carried.count;
         if count == 0 {
             frozen.kind = Kind::Constant;
             return Ok(());
@@ -269,47 +269,39 @@ impl Loading<'_> {
             Solver::Dense
         };
         let matrix = &mut scratch.matrix_space();
-        let column = |c: &Carried, k: usize| {
-            let (rows, mass) = self.carried_mass(c.source);
-            rows[k] * mass
-        };
+        let (shapes, pushed) = (&carried.shapes[..3 * n * count], &carried.pushed);
         let factored = match frozen.solver {
             Solver::Dense => {
-                // I + U V^T, n x n.
+                // I + U V^T, n x n: a rank-3 update per entry, row by row.
                 matrix.clear();
                 matrix.resize(n * n, 0.0);
                 for k in 0..n {
                     matrix[k * n + k] = 1.0;
                 }
-                for c in &frozen.carried {
-                    for k in 0..n {
-                        let u = column(c, k);
-                        for (l, phi) in c.at_footprint.iter().enumerate() {
-                            matrix[k * n + l] += u.dot(phi);
+                for (phi, u) in shapes.chunks_exact(3 * n).zip(pushed.chunks_exact(3 * n)) {
+                    let (phi_x, rest) = phi.split_at(n);
+                    let (phi_y, phi_z) = rest.split_at(n);
+                    for (k, row) in matrix.chunks_exact_mut(n).enumerate() {
+                        let (u_x, u_y, u_z) = (u[k], u[n + k], u[2 * n + k]);
+                        for (l, entry) in row.iter_mut().enumerate() {
+                            *entry += u_x * phi_x[l] + u_y * phi_y[l] + u_z * phi_z[l];
                         }
                     }
                 }
                 frozen.factors.factor(n, matrix)
             }
             Solver::Woodbury => {
-                // I + V^T U, 3N x 3N.
+                // I + V^T U, 3N x 3N: entry (3 a + i, 3 b + j) is the dot
+                // product of row 3 a + i of V^T and column 3 b + j of U.
                 let size = 3 * count;
                 matrix.clear();
                 matrix.resize(size * size, 0.0);
-                for i in 0..size {
-                    matrix[i * size + i] = 1.0;
-                }
-                for (a, left) in frozen.carried.iter().enumerate() {
-                    for (b, right) in frozen.carried.iter().enumerate() {
-                        let mut block = Matrix3::zeros();
-                        for k in 0..n {
-                            block += left.at_footprint[k] * column(right, k).transpose();
-                        }
-                        for i in 0..3 {
-                            for j in 0..3 {
-                                matrix[(3 * a + i) * size + 3 * b + j] += block[(i, j)];
-                            }
-                        }
+                for (i, row) in matrix.chunks_exact_mut(size).enumerate() {
+                    let left = &shapes[i * n..(i + 1) * n];
+                    for (j, entry) in row.iter_mut().enumerate() {
+                        let right = &pushed[j * n..(j + 1) * n];
+                        let dot: f64 = left.iter().zip(right).map(|(a, b)| a * b).sum();
+                        *entry = dot + if i == j { 1.0 } else { 0.0 };
                     }
                 }
                 frozen.factors.factor(size, matrix)
@@ -346,15 +338,21 @@ impl Loading<'_> {
             Kind::ManyWalkers => {
                 let n = u.len();
                 u.copy_from_slice(&frozen.constant);
-                for c in &frozen.carried {
-                    let (rows, mass) = self.carried_mass(c.source);
-                    let mut w = Vector3::zeros();
-                    for k in 0..n {
-                        w += c.from_eta[k] * eta[k] + c.from_rate[k] * eta_dot[k];
+                let carried = &frozen.carried;
+                let count = carried.count;
+                let coefficients = carried.coefficients[..6 * n * count].chunks_exact(6 * n);
+                for (coefficients, pushed) in coefficients.zip(carried.pushed.chunks_exact(3 * n)) {
+                    // w_c = sum_k (c_k eta_k + d_k eta_k'), then u -= m_c B_c w_c.
+                    let mut w = [0.0; 3];
+                    for (i, w) in w.iter_mut().enumerate() {
+                        let of_eta = &coefficients[i * n..(i + 1) * n];
+                        let of_rate = &coefficients[(3 + i) * n..(4 + i) * n];
+                        *w = dot(of_eta, eta) + dot(of_rate, eta_dot);
                     }
-                    w *= mass;
-                    for (u, row) in u.iter_mut().zip(rows) {
-                        *u -= row.dot(&w);
+                    let (u_x, rest) = pushed.split_at(n);
+                    let (u_y, u_z) = rest.split_at(n);
+                    for k in 0..n {
+                        u[k] -= u_x[k] * w[0] + u_y[k] * w[1] + u_z[k] * w[2];
                     }
                 }
                 match frozen.solver {
@@ -363,19 +361,13 @@ impl Loading<'_> {
                         // z - U (I + V^T U)^-1 V^T z.
                         let projected = scratch.rhs_space();
                         projected.clear();
-                        for c in &frozen.carried {
-                            let mut t = Vector3::zeros();
-                            for (phi, z) in c.at_footprint.iter().zip(u.iter()) {
-                                t += phi * *z;
-                            }
-                            projected.extend_from_slice(t.as_slice());
-                        }
+                        let shapes = &carried.shapes[..3 * n * count];
+                        projected.extend(shapes.chunks_exact(n).map(|phi| dot(phi, u)));
                         frozen.factors.solve(projected);
-                        for (c, y) in frozen.carried.iter().zip(projected.chunks_exact(3)) {
-                            let (rows, mass) = self.carried_mass(c.source);
-                            let y = Vector3::new(y[0], y[1], y[2]) * mass;
-                            for (u, row) in u.iter_mut().zip(rows) {
-                                *u -= row.dot(&y);
+                        let pushed = &carried.pushed[..3 * n * count];
+                        for (column, &y) in pushed.chunks_exact(n).zip(projected.iter()) {
+                            for (u, c) in u.iter_mut().zip(column) {
+                                *u -= c * y;
                             }
                         }
                     }
@@ -390,4 +382,20 @@ impl Loading<'_> {
         }
         Ok(())
     }
+}
+
+/// `a . b` over the shorter, in two interleaved sums (which the compiler
+/// keeps in one vector register).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (mut even, mut odd) = (0.0, 0.0);
+    let (pairs_a, pairs_b) = (a.chunks_exact(2), b.chunks_exact(2));
+    let (last_a, last_b) = (pairs_a.remainder(), pairs_b.remainder());
+    for (x, y) in pairs_a.zip(pairs_b) {
+        even += x[0] * y[0];
+        odd += x[1] * y[1];
+    }
+    if let (Some(x), Some(y)) = (last_a.first(), last_b.first()) {
+        even += x * y;
+    }
+    even + odd
 }

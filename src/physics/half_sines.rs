@@ -46,6 +46,30 @@ pub struct HalfSineShapes {
     pub modes: usize,
 }
 
+/// Orders whose `sin_cos` one direct evaluation gives: the first of each
+/// span directly, the others by angle addition from it, each adding a few
+/// ulp of rounding (a span of 4 keeps every order within about 1e-15).
+const RECURRENCE_SPAN: usize = 4;
+
+impl HalfSineShapes {
+    /// `(sin, cos)` of `j pi x / L` for the orders `j = first ..` (one per
+    /// entry of `out`): `first` and 1 directly, the rest by
+    /// `sin((j + 1) a) = sin(j a) cos(a) + cos(j a) sin(a)` and its cosine.
+    fn sines(&self, x: f64, first: usize, out: &mut [(f64, f64)]) {
+        let angle = PI / self.length * x;
+        let (sin_1, cos_1) = angle.sin_cos();
+        let (mut sin, mut cos) = if first == 1 {
+            (sin_1, cos_1)
+        } else {
+            (first as f64 * PI / self.length * x).sin_cos()
+        };
+        for value in out.iter_mut() {
+            *value = (sin, cos);
+            (sin, cos) = (sin * cos_1 + cos * sin_1, cos * cos_1 - sin * sin_1);
+        }
+    }
+}
+
 impl ModeShapes for HalfSineShapes {
     fn mode_count(&self) -> usize {
         self.modes
@@ -56,12 +80,19 @@ impl ModeShapes for HalfSineShapes {
             out.iter_mut().for_each(|s| *s = ModeSample::default());
             return;
         }
-        for (order, samples) in out.chunks_mut(3).enumerate() {
-            let k = (order + 1) as f64 * PI / self.length;
-            let (sin, cos) = (k * x).sin_cos();
-            let s = [sin, k * cos, -k * k * sin];
-            for (family, sample) in samples.iter_mut().enumerate() {
-                *sample = half_sine_sample(family, s, y);
+        let orders = out.len().div_ceil(3);
+        let mut sines = [(0.0, 0.0); RECURRENCE_SPAN];
+        for (block, samples) in out.chunks_mut(3 * RECURRENCE_SPAN).enumerate() {
+            let first = block * RECURRENCE_SPAN + 1;
+            let span = RECURRENCE_SPAN.min(orders + 1 - first);
+            self.sines(x, first, &mut sines[..span]);
+            for (i, samples) in samples.chunks_mut(3).enumerate() {
+                let k = (first + i) as f64 * PI / self.length;
+                let (sin, cos) = sines[i];
+                let s = [sin, k * cos, -k * k * sin];
+                for (family, sample) in samples.iter_mut().enumerate() {
+                    *sample = half_sine_sample(family, s, y);
+                }
             }
         }
     }
@@ -78,6 +109,32 @@ impl ModeShapes for HalfSineShapes {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_recurrence_matches_direct_sines_to_about_1e_15() {
+        let beam = BeamDeck::PAPER;
+        let shapes = HalfSineShapes {
+            length: beam.length,
+            width: beam.width,
+            modes: 150,
+        };
+        let mut out = vec![ModeSample::default(); shapes.modes];
+        for x in [0.0, 1e-3, 3.7, 12.5, 25.0, 33.3, 49.99, beam.length] {
+            shapes.evaluate(x, 0.3, &mut out);
+            for (order, samples) in out.chunks(3).enumerate() {
+                let k = (order + 1) as f64 * PI / beam.length;
+                let (sin, cos) = (k * x).sin_cos();
+                let value = samples[0].value[2];
+                let slope = samples[0].gradient[(2, 0)];
+                assert!((value - sin).abs() <= 1e-15, "order {} at {x}", order + 1);
+                assert!(
+                    (slope / k - cos).abs() <= 1e-15,
+                    "order {} at {x}",
+                    order + 1
+                );
+            }
+        }
+    }
 
     #[test]
     fn the_first_three_modes_are_the_papers_beam() {

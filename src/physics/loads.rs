@@ -43,6 +43,9 @@ pub struct ActiveWalker {
     pub gravity: Vector3<f64>,
     /// Rows of `B_j` at the stance foot (zero before the start).
     pub rows: Vec<Vector3<f64>>,
+    /// The schedule this share was last made for: an update with the same
+    /// schedule and mass changes nothing and is skipped.
+    schedule: Option<Walker>,
 }
 
 impl ActiveWalker {
@@ -65,13 +68,14 @@ impl ActiveWalker {
             interaction: setup.interaction,
             gravity: Vector3::new(0.0, 0.0, -setup.gravity),
             rows: vec![Vector3::zeros(); coefficients.len()],
+            schedule: None,
         };
         active.update(walker, mass, deck, coefficients, at_foot);
         active
     }
 
-    /// The share of the same walker in its current step, with `mass`;
-    /// `at_foot` is work space of one sample per mode.
+    /// The share of the same walker in its current step, with `mass`, on
+    /// the same deck; `at_foot` is work space of one sample per mode.
     pub fn update(
         &mut self,
         walker: &Walker,
@@ -80,6 +84,10 @@ impl ActiveWalker {
         coefficients: &[ModeCoefficients],
         at_foot: &mut [ModeSample],
     ) {
+        if self.schedule == Some(*walker) && self.mass.to_bits() == mass.to_bits() {
+            return;
+        }
+        self.schedule = Some(*walker);
         self.mass = mass;
         self.motion = None;
         self.on_deck = false;
