@@ -63,13 +63,24 @@ pub struct FrozenLoad {
 /// `shapes[(3 c + i) n + k]`, `c_k` and `d_k` of the module documentation
 /// at `coefficients[(6 c + i) n + k]` and `[(6 c + 3 + i) n + k]`, and the
 /// column of `U`, `m_c B_c`, at `pushed[(3 c + i) n + k]`: each loop over
-/// the modes runs over contiguous values.
+/// the modes runs over contiguous values. `components[c]`: the components
+/// in which entry `c`'s column of `U` is not zero throughout (in the
+/// vertical, lateral and torsional modes of a beam, the forward one is),
+/// the only ones its sums need.
 #[derive(Clone, Debug, Default)]
 struct Carried {
     count: usize,
     shapes: Vec<f64>,
     coefficients: Vec<f64>,
     pushed: Vec<f64>,
+    components: Vec<Components>,
+}
+
+/// Up to three component indices, the first `len` of `index` in use.
+#[derive(Clone, Copy, Debug, Default)]
+struct Components {
+    len: usize,
+    index: [usize; 3],
 }
 
 impl Carried {
@@ -80,7 +91,21 @@ impl Carried {
         self.shapes.resize(3 * n * self.count, 0.0);
         self.coefficients.resize(6 * n * self.count, 0.0);
         self.pushed.resize(3 * n * self.count, 0.0);
+        self.components.resize(self.count, Components::default());
         c
+    }
+
+    /// Finds entry `c`'s components once its columns of `U` are set.
+    fn find_components(&mut self, n: usize, c: usize) {
+        let mut found = Components::default();
+        for i in 0..3 {
+            let column = &self.pushed[(3 * c + i) * n..(3 * c + i + 1) * n];
+            if column.iter().any(|&value| value != 0.0) {
+                found.index[found.len] = i;
+                found.len += 1;
+            }
+        }
+        self.components[c] = found;
     }
 
     /// Entry `c`'s shapes, coefficients and column of `U` for mode `k`.
@@ -242,6 +267,7 @@ impl Loading<'_> {
                 let coefficients = state_coefficients(&reference, sample, mode);
                 carried.set(n, c, k, &sample.value, coefficients, row * walker.mass);
             }
+            carried.find_components(n, c);
         }
         for person in self.standing {
             for (u, row) in frozen.constant.iter_mut().zip(&person.rows) {
@@ -256,6 +282,7 @@ impl Loading<'_> {
                 );
                 carried.set(n, c, k, &sample.value, coefficients, row * person.mass);
             }
+            carried.find_components(n, c);
         }
         let count = carried.count;
         if count == 0 {
@@ -278,14 +305,41 @@ impl Loading<'_> {
                 for k in 0..n {
                     matrix[k * n + k] = 1.0;
                 }
-                for (phi, u) in shapes.chunks_exact(3 * n).zip(pushed.chunks_exact(3 * n)) {
-                    let (phi_x, rest) = phi.split_at(n);
-                    let (phi_y, phi_z) = rest.split_at(n);
-                    for (k, row) in matrix.chunks_exact_mut(n).enumerate() {
-                        let (u_x, u_y, u_z) = (u[k], u[n + k], u[2 * n + k]);
-                        for (l, entry) in row.iter_mut().enumerate() {
-                            *entry += u_x * phi_x[l] + u_y * phi_y[l] + u_z * phi_z[l];
+                let entries = shapes.chunks_exact(3 * n).zip(pushed.chunks_exact(3 * n));
+                for ((phi, u), components) in entries.zip(&carried.components) {
+                    let phi = move |i: usize| &phi[components.index[i] * n..][..n];
+                    let u = move |i: usize| &u[components.index[i] * n..][..n];
+                    let rows = matrix.chunks_exact_mut(n).enumerate();
+                    match components.len {
+                        3 => {
+                            let (phi_0, phi_1, phi_2) = (phi(0), phi(1), phi(2));
+                            let (u_0, u_1, u_2) = (u(0), u(1), u(2));
+                            for (k, row) in rows {
+                                let (a, b, c) = (u_0[k], u_1[k], u_2[k]);
+                                for (l, entry) in row.iter_mut().enumerate() {
+                                    *entry += a * phi_0[l] + b * phi_1[l] + c * phi_2[l];
+                                }
+                            }
                         }
+                        2 => {
+                            let (phi_0, phi_1, u_0, u_1) = (phi(0), phi(1), u(0), u(1));
+                            for (k, row) in rows {
+                                let (a, b) = (u_0[k], u_1[k]);
+                                for (l, entry) in row.iter_mut().enumerate() {
+                                    *entry += a * phi_0[l] + b * phi_1[l];
+                                }
+                            }
+                        }
+                        1 => {
+                            let (phi_0, u_0) = (phi(0), u(0));
+                            for (k, row) in rows {
+                                let a = u_0[k];
+                                for (entry, phi) in row.iter_mut().zip(phi_0) {
+                                    *entry += a * phi;
+                                }
+                            }
+                        }
+                        _ => {}
                     }
                 }
                 frozen.factors.factor(n, matrix)
@@ -341,18 +395,37 @@ impl Loading<'_> {
                 let carried = &frozen.carried;
                 let count = carried.count;
                 let coefficients = carried.coefficients[..6 * n * count].chunks_exact(6 * n);
-                for (coefficients, pushed) in coefficients.zip(carried.pushed.chunks_exact(3 * n)) {
-                    // w_c = sum_k (c_k eta_k + d_k eta_k'), then u -= m_c B_c w_c.
+                let entries = coefficients.zip(carried.pushed.chunks_exact(3 * n));
+                for ((coefficients, pushed), components) in entries.zip(&carried.components) {
+                    // w_c = sum_k (c_k eta_k + d_k eta_k'), then u -= m_c B_c w_c,
+                    // in the components where m_c B_c is not zero.
                     let mut w = [0.0; 3];
-                    for (i, w) in w.iter_mut().enumerate() {
+                    let index = &components.index[..components.len];
+                    for (w, &i) in w.iter_mut().zip(index) {
                         let of_eta = &coefficients[i * n..(i + 1) * n];
                         let of_rate = &coefficients[(3 + i) * n..(4 + i) * n];
                         *w = dot(of_eta, eta) + dot(of_rate, eta_dot);
                     }
-                    let (u_x, rest) = pushed.split_at(n);
-                    let (u_y, u_z) = rest.split_at(n);
-                    for k in 0..n {
-                        u[k] -= u_x[k] * w[0] + u_y[k] * w[1] + u_z[k] * w[2];
+                    let column = move |i: usize| &pushed[components.index[i] * n..][..n];
+                    match components.len {
+                        3 => {
+                            let (u_0, u_1, u_2) = (column(0), column(1), column(2));
+                            for k in 0..n {
+                                u[k] -= u_0[k] * w[0] + u_1[k] * w[1] + u_2[k] * w[2];
+                            }
+                        }
+                        2 => {
+                            let (u_0, u_1) = (column(0), column(1));
+                            for k in 0..n {
+                                u[k] -= u_0[k] * w[0] + u_1[k] * w[1];
+                            }
+                        }
+                        1 => {
+                            for (u, c) in u.iter_mut().zip(column(0)) {
+                                *u -= c * w[0];
+                            }
+                        }
+                        _ => {}
                     }
                 }
                 match frozen.solver {
