@@ -73,6 +73,36 @@ impl Forcing for StepLoads<'_> {
     }
 }
 
+/// A walker's kink crossings in one step of its schedule: the instants
+/// its footprint crosses a kink of the mode shapes, found once per step
+/// (from the step's start, so that they depend on the schedule only).
+#[derive(Clone, Debug, Default)]
+struct Crossings {
+    /// The schedule they were found for; `None`: to be found.
+    schedule: Option<Walker>,
+    /// Whether the walker loads the deck in that step.
+    loads_deck: bool,
+    times: Vec<f64>,
+}
+
+impl Crossings {
+    /// Brings the crossings up to `walker`'s current step.
+    fn update(&mut self, walker: &Walker, frame: &WalkerFrame, deck: &ModalDeck, kinks: &[f64]) {
+        if self.schedule == Some(*walker) {
+            return;
+        }
+        self.schedule = Some(*walker);
+        self.loads_deck = loads_deck(frame, deck, walker);
+        self.times.clear();
+        if self.loads_deck {
+            let step = walker.current_step();
+            self.times.extend(
+                (kinks.iter()).filter_map(|&x| step.time_reaching(frame.x(x), step.start_time)),
+            );
+        }
+    }
+}
+
 /// The engine's state at one instant, as its outputs see it: `(eta, eta')`
 /// and every walker's schedule as it stands then.
 #[derive(Clone, Debug)]
@@ -95,6 +125,9 @@ pub struct Engine {
     /// Each walker's next event that is a break ([`first_break`]), valid
     /// while after the node; NaN to be found afresh.
     event_breaks: Vec<f64>,
+    /// Each walker's kink crossings in its current step, for the schedule
+    /// they were found for.
+    crossings: Vec<Crossings>,
     standing: Vec<StandingLoad>,
     // Dynamic state: everything below is saved by `write_state`.
     walkers: Vec<WalkerOnDeck>,
@@ -145,6 +178,7 @@ impl Engine {
             options,
             push_through: true,
             event_breaks: vec![f64::NAN; walkers.len()],
+            crossings: vec![Crossings::default(); walkers.len()],
             frames,
             standing,
             active: Vec::new(),
@@ -332,6 +366,10 @@ impl Engine {
                 *event_break = first_break(frame, &self.deck, &on_deck.walker);
             }
         }
+        let walkers = self.walkers.iter().zip(&self.frames);
+        for ((on_deck, frame), crossings) in walkers.zip(&mut self.crossings) {
+            crossings.update(&on_deck.walker, frame, &self.deck, &self.kinks);
+        }
     }
 
     /// The next break after the node (infinite if none).
@@ -339,20 +377,11 @@ impl Engine {
         let node_time = self.stepper.node_time();
         let resolution = 1e-12 * node_time.abs().max(1.0);
         let mut limit = f64::INFINITY;
-        let walkers = self.walkers.iter().zip(&self.frames);
-        for ((on_deck, frame), &event_break) in walkers.zip(&self.event_breaks) {
-            let walker = &on_deck.walker;
+        for (&event_break, crossings) in self.event_breaks.iter().zip(&self.crossings) {
             limit = limit.min(event_break);
-            if !loads_deck(frame, &self.deck, walker) {
-                continue;
-            }
-            let step = walker.current_step();
-            limit = self
-                .kinks
-                .iter()
-                .filter_map(|&x| step.time_reaching(frame.x(x), node_time))
-                .filter(|&t| t > node_time + resolution)
-                .fold(limit, f64::min);
+            limit = (crossings.times.iter())
+                .filter(|&&t| t > node_time + resolution)
+                .fold(limit, |limit, &t| limit.min(t));
         }
         if !self.ports.is_empty() {
             limit = limit.min(self.ports.next_break(node_time, t_end, &self.kinks));
@@ -593,8 +622,10 @@ impl Engine {
         ports.update_effective(time, &self.deck, &self.coefficients);
         self.walkers = walkers;
         self.event_breaks.fill(f64::NAN);
-        // Every walker's share is made afresh from the restored schedules.
+        // Every walker's share and crossings are found afresh from the
+        // restored schedules.
         self.active.clear();
+        self.crossings.fill(Crossings::default());
         self.ports = ports;
         self.time = time;
         self.stepper = stepper;
