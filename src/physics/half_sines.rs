@@ -126,12 +126,12 @@ mod tests {
                 let (sin, cos) = (k * x).sin_cos();
                 let value = samples[0].value[2];
                 let slope = samples[0].gradient[(2, 0)];
-                assert!((value - sin).abs() <= 1e-15, "order {} at {x}", order + 1);
-                assert!(
-                    (slope / k - cos).abs() <= 1e-15,
-                    "order {} at {x}",
-                    order + 1
-                );
+                // The direct values carry the rounding of their argument,
+                // about an ulp of `k x`; beyond it, 1e-15.
+                let allowed = 1e-15 + f64::EPSILON * (k * x).abs();
+                let order = order + 1;
+                assert!((value - sin).abs() <= allowed, "order {order} at {x}");
+                assert!((slope / k - cos).abs() <= allowed, "order {order} at {x}");
             }
         }
     }
