@@ -126,9 +126,10 @@ mod tests {
                 let (sin, cos) = (k * x).sin_cos();
                 let value = samples[0].value[2];
                 let slope = samples[0].gradient[(2, 0)];
-                // The direct values carry the rounding of their argument,
-                // about an ulp of `k x`; beyond it, 1e-15.
-                let allowed = 1e-15 + f64::EPSILON * (k * x).abs();
+                // Both carry the rounding of their argument (the direct
+                // one of `k x`, the recurrence of `x pi / L` times the
+                // order), an ulp or two of `k x`; beyond it, 1e-15.
+                let allowed = 1e-15 + 2.0 * f64::EPSILON * (k * x).abs();
                 let order = order + 1;
                 assert!((value - sin).abs() <= allowed, "order {order} at {x}");
                 assert!((slope / k - cos).abs() <= allowed, "order {order} at {x}");
