@@ -73,7 +73,7 @@ pub fn metric_outputs<C: 'static, O: HasMetrics + 'static>(
         ),
         (
             "max_running_rms_acceleration",
-            "Largest running RMS so far (the MTVV of ISO 2631-1 without frequency weighting) of the deck acceleration",
+            "Largest running RMS so far (unweighted, as HiVoSS classifies) of the deck acceleration",
             2,
         ),
         (
