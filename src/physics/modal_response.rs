@@ -174,6 +174,206 @@ impl StepWeights {
     }
 }
 
+/// `(eta, eta')` of every mode `elapsed` seconds after `start`, from rest
+/// at `start`, under a load given at the Chebyshev-Lobatto `nodes` of
+/// `[start, start + width]` (node-major, one value per mode) and
+/// interpolated between them, for `0 <= elapsed <= width`: the
+/// variation-of-constants integral of the module documentation by the
+/// Gauss-Legendre rule `rule` on `[0, 1]`. It serves a load switched on
+/// inside a step (a walker's foot change, [`crate::physics::stepper`]),
+/// whose width is its own and whose weights would be used once.
+pub fn response_from_rest(
+    oscillators: &[Oscillator],
+    nodes: &LobattoNodes,
+    rule: &(Vec<f64>, Vec<f64>),
+    width: f64,
+    loads: &[f64],
+    elapsed: f64,
+    out: &mut [f64],
+) {
+    let n = oscillators.len();
+    out.fill(0.0);
+    if elapsed.is_nan() || elapsed <= 0.0 {
+        return;
+    }
+    let mut basis = [0.0; MAX_NODES];
+    let basis = &mut basis[..nodes.theta.len()];
+    let (gauss_x, gauss_w) = rule;
+    for (&x, &w) in gauss_x.iter().zip(gauss_w) {
+        let since_start = x * elapsed;
+        nodes.basis_at(since_start / width, basis);
+        let weight = w * elapsed;
+        for (k, oscillator) in oscillators.iter().enumerate() {
+            let load: f64 = (basis.iter().zip(loads[k..].iter().step_by(n)))
+                .map(|(l, u)| l * u)
+                .sum();
+            let [g, g_dot] = oscillator.impulse_response(elapsed - since_start);
+            out[k] += weight * g * load;
+            out[n + k] += weight * g_dot * load;
+        }
+    }
+}
+
+/// The state at the end of an interval `[0, w]` from rest under a load
+/// interpolated through its Chebyshev-Lobatto nodes, without a
+/// transcendental function: with `lambda = -zeta omega + i omega_d` and
+/// `z = lambda w`, `g(t) = Im(e^(lambda t)) / omega_d`, so
+///
+/// `integral_0^w (g, g')(w - s) u(s) ds = w / omega_d Im((1, lambda) sum_i u_i I_i(z))`,
+///
+/// `I_i(z) = integral_0^1 e^(z (1 - x)) l_i(x) dx = sum_j z^j m_ij`,
+/// `m_ij = integral_0^1 (1 - x)^j / j! l_i(x) dx` (the Lagrange basis
+/// `l_i` of the nodes). The moments are computed once per degree; a step
+/// keeps `|z| <= omega h` below a few radians, where the series converges
+/// in a few dozen terms without cancelling more than three digits.
+#[derive(Clone, Debug)]
+pub struct EndResponse {
+    nodes: usize,
+    /// `[j * nodes + i]`: `m_ij`.
+    moments: Vec<f64>,
+}
+
+/// Terms of the series [`EndResponse`] keeps: `|z|^j / j!` is below
+/// `1e-17` of the largest term by `j = 60` for `|z| <= MAX_SERIES_ARGUMENT`.
+const SERIES_TERMS: usize = 60;
+
+/// Largest `|z|` the series serves; beyond it [`EndResponse::response`]
+/// integrates by Gauss-Legendre quadrature instead.
+const MAX_SERIES_ARGUMENT: f64 = 8.0;
+
+impl EndResponse {
+    pub fn new(nodes: &LobattoNodes) -> Self {
+        let count = nodes.theta.len();
+        let (gauss_x, gauss_w) = gauss_legendre((SERIES_TERMS + count) / 2 + 2);
+        let mut moments = vec![0.0; SERIES_TERMS * count];
+        let mut basis = vec![0.0; count];
+        for (&x, &w) in gauss_x.iter().zip(&gauss_w) {
+            nodes.basis_at(x, &mut basis);
+            let mut power = w;
+            for j in 0..SERIES_TERMS {
+                if j > 0 {
+                    power *= (1.0 - x) / j as f64;
+                }
+                for (m, l) in moments[j * count..(j + 1) * count].iter_mut().zip(&basis) {
+                    *m += power * l;
+                }
+            }
+        }
+        Self {
+            nodes: count,
+            moments,
+        }
+    }
+
+    /// `(eta, eta')` of every mode at `width` from rest at 0 under the load
+    /// `loads` at the nodes of `[0, width]` (node-major, one value per
+    /// mode), into `out` (`eta` then `eta'`); `rule` and `nodes` serve
+    /// [`response_from_rest`] where the series does not.
+    pub fn response(
+        &self,
+        oscillators: &[Oscillator],
+        nodes: &LobattoNodes,
+        rule: &(Vec<f64>, Vec<f64>),
+        width: f64,
+        loads: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = oscillators.len();
+        let count = self.nodes;
+        let fastest = (oscillators.iter())
+            .map(|o| o.omega_squared.sqrt())
+            .fold(0.0, f64::max);
+        if fastest * width > MAX_SERIES_ARGUMENT || width.is_nan() {
+            response_from_rest(oscillators, nodes, rule, width, loads, width, out);
+            return;
+        }
+        // Terms until |z|^j / j! of the fastest mode is below 1e-18 (and
+        // past the largest term).
+        let size = fastest * width;
+        let (mut terms, mut bound) = (1, 1.0);
+        while terms < SERIES_TERMS && (bound > 1e-18 || (terms as f64) < size) {
+            bound *= size / terms as f64;
+            terms += 1;
+        }
+        // mu_j = sum_i m_ij u_i for every mode at once, then Horner in z.
+        let mut mu = vec![0.0; terms * n];
+        for (j, mu) in mu.chunks_exact_mut(n).enumerate() {
+            let row = &self.moments[j * count..(j + 1) * count];
+            for (m, load) in row.iter().zip(loads.chunks_exact(n)) {
+                for (mu, u) in mu.iter_mut().zip(load) {
+                    *mu += m * u;
+                }
+            }
+        }
+        for (k, oscillator) in oscillators.iter().enumerate() {
+            let (re, im) = (-oscillator.decay * width, oscillator.damped * width);
+            let (mut sum_re, mut sum_im) = (0.0, 0.0);
+            for j in (0..terms).rev() {
+                let next_re = sum_re * re - sum_im * im + mu[j * n + k];
+                sum_im = sum_re * im + sum_im * re;
+                sum_re = next_re;
+            }
+            let scale = width / oscillator.damped;
+            out[k] = scale * sum_im;
+            // Im(lambda S) = Re(lambda) Im(S) + Im(lambda) Re(S).
+            out[n + k] = scale * (-oscillator.decay * sum_im + oscillator.damped * sum_re);
+        }
+    }
+}
+
+impl EndResponse {
+    /// [`EndResponse::response`] at `elapsed <= width` into the interval:
+    /// the load's interpolant restricted to `[0, elapsed]` is the
+    /// interpolant through its own nodes there (the same polynomial), which
+    /// `restricted` (work space) takes.
+    #[allow(clippy::too_many_arguments)]
+    pub fn response_at(
+        &self,
+        oscillators: &[Oscillator],
+        nodes: &LobattoNodes,
+        rule: &(Vec<f64>, Vec<f64>),
+        width: f64,
+        loads: &[f64],
+        elapsed: f64,
+        restricted: &mut Vec<f64>,
+        out: &mut [f64],
+    ) {
+        if elapsed.is_nan() || elapsed <= 0.0 {
+            out.fill(0.0);
+            return;
+        }
+        if elapsed >= width {
+            return self.response(oscillators, nodes, rule, width, loads, out);
+        }
+        let n = oscillators.len();
+        restricted.clear();
+        restricted.resize(self.nodes * n, 0.0);
+        let mut basis = [0.0; MAX_NODES];
+        let basis = &mut basis[..self.nodes];
+        for (m, &theta) in nodes.theta.iter().enumerate() {
+            nodes.basis_at(theta * elapsed / width, basis);
+            let value = &mut restricted[m * n..(m + 1) * n];
+            for (l, load) in basis.iter().zip(loads.chunks_exact(n)) {
+                for (v, u) in value.iter_mut().zip(load) {
+                    *v += l * u;
+                }
+            }
+        }
+        self.response(oscillators, nodes, rule, elapsed, restricted, out);
+    }
+}
+
+/// Gauss-Legendre points of [`response_from_rest`] for loads of `degree`:
+/// the impulse response turns by at most a few radians over a step (see
+/// [`crate::physics::stepper`]), a polynomial of degree 19 to rounding,
+/// times the load's interpolant.
+pub fn rest_response_points(degree: usize) -> usize {
+    degree / 2 + 10
+}
+
+/// Most nodes a load interpolant may have in [`response_from_rest`].
+const MAX_NODES: usize = 33;
+
 /// `a . b`, in four independent sums so that the compiler vectorises it.
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     let mut sums = [0.0; 4];
@@ -329,6 +529,53 @@ mod tests {
                     exact[0]
                 );
                 assert!((out[1] - exact[1]).abs() < 1e-12 * scale * omega.max(nu));
+            }
+        }
+    }
+
+    #[test]
+    fn a_load_switched_on_gets_the_exact_response_by_series_and_by_quadrature() {
+        // A cosine load switched on at 0, over widths that turn the mode
+        // by 0.01 to 6 radians; the exact response from rest against the
+        // series at the end and the quadrature at the end and inside.
+        for (degree, width, nu) in [(4, 0.002, 11.0), (8, 0.05, 6.0), (16, 0.5, 3.0)] {
+            let nodes = LobattoNodes::new(degree);
+            let rule = gauss_legendre(rest_response_points(degree));
+            let series = EndResponse::new(&nodes);
+            for (omega, zeta) in [(4.4, 0.005), (12.0, 0.0), (60.0, 0.02), (11.9, 0.3)] {
+                let o = oscillator(omega, zeta);
+                if omega * width > 6.0 {
+                    continue;
+                }
+                let loads: Vec<f64> = (nodes.theta.iter())
+                    .map(|&t| (nu * t * width).cos())
+                    .collect();
+                let scale = 1.0 / o.omega_squared.max(nu * nu);
+                let value = 1e-12 * 0.5 * width * width + 1e-15 * scale;
+                let rate = 1e-12 * width + 1e-15 * scale * omega.max(nu);
+                let mut out = [0.0; 2];
+                series.response(&[o], &nodes, &rule, width, &loads, &mut out);
+                let exact = exact_cosine_response(&o, nu, width);
+                assert!(
+                    (out[0] - exact[0]).abs() < value,
+                    "{degree} {omega}: {out:?} {exact:?}"
+                );
+                assert!(
+                    (out[1] - exact[1]).abs() < rate,
+                    "{degree} {omega}: {out:?} {exact:?}"
+                );
+                let mut restricted = Vec::new();
+                for fraction in [0.3, 1.0] {
+                    let t = fraction * width;
+                    let exact = exact_cosine_response(&o, nu, t);
+                    response_from_rest(&[o], &nodes, &rule, width, &loads, t, &mut out);
+                    assert!((out[0] - exact[0]).abs() < value, "{degree} {omega} at {t}");
+                    assert!((out[1] - exact[1]).abs() < rate, "{degree} {omega} at {t}");
+                    let (series, work) = (&series, &mut restricted);
+                    series.response_at(&[o], &nodes, &rule, width, &loads, t, work, &mut out);
+                    assert!((out[0] - exact[0]).abs() < value, "{degree} {omega} at {t}");
+                    assert!((out[1] - exact[1]).abs() < rate, "{degree} {omega} at {t}");
+                }
             }
         }
     }
