@@ -90,6 +90,20 @@ fn mirror_deviations(pairs: &[(Outputs, Outputs)], signs: &[f64], length: f64) -
     std::array::from_fn(|i| worst[i] / peak[i])
 }
 
+/// How closely a walker and its mirrored twin agree. To rounding, unless
+/// rounding can change the steps, after which they agree to the
+/// integrator's tolerance: without the interaction the foot changes are
+/// jumps inside steps chosen by the error control, whose estimates the two
+/// runs round differently; and two deck tables' splines differ in rounding,
+/// which at a support's slope jump is enough for other steps.
+fn allowed(interaction: bool, supported: bool) -> f64 {
+    if !interaction || supported {
+        20.0 * OPTIONS.tolerance
+    } else {
+        1e-12
+    }
+}
+
 /// `(-1)^(j+1)` for the vertical mode of order `j`, `(-1)^j` for the
 /// lateral and torsional ones, in the half-sine decks' order of modes.
 fn half_sine_signs(modes: usize) -> Vec<f64> {
@@ -127,7 +141,7 @@ fn a_walker_heading_minus_x_mirrors_its_twin_on_the_papers_beam() {
             let worst = mirror_deviations(&pairs, &half_sine_signs(modes), beam.length);
             eprintln!("interaction {interaction}, {modes} modes, dense {dense}: {worst:?}");
             for (i, what) in ["modes", "force", "COM rates", "points"].iter().enumerate() {
-                assert!(worst[i] < 1e-12, "{what}: {worst:?}");
+                assert!(worst[i] < allowed(interaction, false), "{what}: {worst:?}");
             }
             assert!(pairs.iter().any(|(a, _)| a.on_deck));
         }
@@ -256,17 +270,11 @@ fn a_walker_heading_minus_x_equals_a_plus_x_walker_on_the_mirrored_deck() {
             // The two decks have the same modes: eta is the same, not mirrored.
             let worst = mirror_deviations(&pairs, &[1.0, 1.0], 50.0);
             eprintln!("interaction {interaction}, dense {dense}, support {supported}: {worst:?}");
-            // The two tables' splines differ in rounding; at the support's
-            // slope jump that is enough for the error control to choose
-            // other steps, after which the two runs agree to the
-            // integrator's tolerance rather than to rounding.
-            let allowed = if supported {
-                20.0 * OPTIONS.tolerance
-            } else {
-                1e-12
-            };
             for (i, what) in ["modes", "force", "COM rates", "points"].iter().enumerate() {
-                assert!(worst[i] < allowed, "{what}: {worst:?}");
+                assert!(
+                    worst[i] < allowed(interaction, supported),
+                    "{what}: {worst:?}"
+                );
             }
             assert!(pairs.iter().any(|(a, _)| a.on_deck));
             assert!(pairs.iter().any(|(a, _)| !a.on_deck && a.walking));

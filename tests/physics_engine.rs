@@ -291,9 +291,9 @@ fn spread_crowd(count: usize, interaction: bool) -> Vec<(Gait, f64, WalkerSetup)
         .collect()
 }
 
-fn crowd_deck(count: usize, tolerance: f64) -> MultiWalkerDeck {
+fn crowd_deck(count: usize, tolerance: f64, interaction: bool) -> MultiWalkerDeck {
     let deck = half_sine_deck(&BeamDeck::PAPER, 10).unwrap();
-    let walkers = spread_crowd(count, true);
+    let walkers = spread_crowd(count, interaction);
     MultiWalkerDeck::with_walkers(deck, &walkers, 0, SolverOptions { tolerance }).unwrap()
 }
 
@@ -310,49 +310,65 @@ fn eta_on_grid(deck: &mut MultiWalkerDeck, step: f64, duration: f64) -> Vec<Vec<
 #[test]
 fn a_crowd_at_the_default_tolerance_stays_within_it_of_a_converged_run() {
     let tolerance = SolverOptions::DEFAULT_TOLERANCE;
-    let mut crowd = crowd_deck(100, tolerance);
-    let run = eta_on_grid(&mut crowd, 0.01, 3.0);
-    let converged = eta_on_grid(&mut crowd_deck(100, 1e-12), 0.01, 3.0);
-    let deviation = relative_deviation(&run, &converged);
-    let steps = crowd.statistics().steps_by_degree;
-    eprintln!(
-        "100 walkers, interaction on, tolerance {tolerance:e}: {deviation:.2e} of the peak \
-         from tolerance 1e-12; steps by degree {steps:?}"
-    );
-    // Foot changes every few milliseconds: mostly the lowest degree.
-    assert!(steps[0] > steps[1] + steps[2], "{steps:?}");
-    assert!(deviation < tolerance, "{deviation:e}");
+    for interaction in [true, false] {
+        let mut crowd = crowd_deck(100, tolerance, interaction);
+        let run = eta_on_grid(&mut crowd, 0.01, 3.0);
+        let converged = eta_on_grid(&mut crowd_deck(100, 1e-12, interaction), 0.01, 3.0);
+        let deviation = relative_deviation(&run, &converged);
+        let steps = crowd.statistics().steps_by_degree;
+        eprintln!(
+            "100 walkers, interaction {interaction}, tolerance {tolerance:e}: {deviation:.2e} \
+             of the peak from tolerance 1e-12; steps by degree {steps:?}"
+        );
+        if interaction {
+            // Foot changes every few milliseconds: mostly the lowest degree.
+            assert!(steps[0] > steps[1] + steps[2], "{steps:?}");
+        } else {
+            // The foot changes are jumps inside steps: far fewer steps
+            // than the 3 s of 100 walkers' foot changes (over 500).
+            assert!(steps.iter().sum::<u64>() < 100, "{steps:?}");
+        }
+        assert!(deviation < tolerance, "{deviation:e}");
+    }
 }
 
 #[test]
 fn a_crowd_restored_mid_run_continues_bit_for_bit() {
-    let mut crowd = crowd_deck(30, SolverOptions::DEFAULT_TOLERANCE);
-    crowd.advance_to(1.2345).unwrap();
-    let bytes = crowd.state_bytes();
-    let mut copy = crowd_deck(30, SolverOptions::DEFAULT_TOLERANCE);
-    copy.advance_to(0.3).unwrap();
-    copy.read_state(&bytes).unwrap();
-    for k in 1..=150 {
-        let t = 1.2345 + 0.01 * k as f64;
-        crowd.advance_to(t).unwrap();
-        copy.advance_to(t).unwrap();
-        assert_eq!(crowd.outputs(), copy.outputs(), "t {t}");
+    for interaction in [true, false] {
+        let tolerance = SolverOptions::DEFAULT_TOLERANCE;
+        let mut crowd = crowd_deck(30, tolerance, interaction);
+        crowd.advance_to(1.2345).unwrap();
+        let bytes = crowd.state_bytes();
+        let mut copy = crowd_deck(30, tolerance, interaction);
+        copy.advance_to(0.3).unwrap();
+        copy.read_state(&bytes).unwrap();
+        for k in 1..=150 {
+            let t = 1.2345 + 0.01 * k as f64;
+            crowd.advance_to(t).unwrap();
+            copy.advance_to(t).unwrap();
+            assert_eq!(crowd.outputs(), copy.outputs(), "t {t}");
+        }
+        assert_eq!(crowd.state_bytes(), copy.state_bytes());
+        let steps = copy.statistics().steps_by_degree;
+        if interaction {
+            assert!(steps[0] > 0 && steps[2] > 0, "{steps:?}");
+        }
     }
-    assert_eq!(crowd.state_bytes(), copy.state_bytes());
-    let steps = copy.statistics().steps_by_degree;
-    assert!(steps[0] > 0 && steps[2] > 0, "{steps:?}");
 }
 
 #[test]
 fn a_crowd_does_not_depend_on_the_communication_grid() {
     // Grids of 1/64 s and 1/16 s meet exactly every 1/16 s.
     let tolerance = SolverOptions::DEFAULT_TOLERANCE;
-    let fine = eta_on_grid(&mut crowd_deck(30, tolerance), 1.0 / 64.0, 2.0);
-    let coarse = eta_on_grid(&mut crowd_deck(30, tolerance), 1.0 / 16.0, 2.0);
-    for (k, eta) in coarse.iter().enumerate() {
-        assert_eq!(eta, &fine[4 * k + 3], "t {}", (k + 1) as f64 / 16.0);
+    for interaction in [true, false] {
+        let crowd = || crowd_deck(30, tolerance, interaction);
+        let fine = eta_on_grid(&mut crowd(), 1.0 / 64.0, 2.0);
+        let coarse = eta_on_grid(&mut crowd(), 1.0 / 16.0, 2.0);
+        for (k, eta) in coarse.iter().enumerate() {
+            assert_eq!(eta, &fine[4 * k + 3], "t {}", (k + 1) as f64 / 16.0);
+        }
+        let mut once = crowd();
+        once.advance_to(2.0).unwrap();
+        assert_eq!(&once.outputs().eta, coarse.last().unwrap());
     }
-    let mut once = crowd_deck(30, tolerance);
-    once.advance_to(2.0).unwrap();
-    assert_eq!(&once.outputs().eta, coarse.last().unwrap());
 }

@@ -259,3 +259,129 @@ fn default_tolerance_is_accurate_on_any_communication_grid() {
         assert!(deviation < 1e-9, "1 ms vs {dt} s grid: {deviation:e}");
     }
 }
+
+/// A crowd of flat-gait walkers with the interaction off on the paper's
+/// beam: each walker's foot changes are load jumps inside the integrator's
+/// steps (it does not stop at them), and the response is the sum of every
+/// foot step's exact response to its constant load (MODEL.md). At a tight
+/// tolerance it matches to round-off, `eta`, `eta'` and `eta''` alike, on a
+/// grid that meets no foot change, with far fewer steps than foot changes.
+#[test]
+fn a_crowd_of_moving_forces_matches_the_exact_solution_between_its_foot_changes() {
+    use hsi_walker::physics::multi_deck::MultiWalkerDeck;
+    use hsi_walker::physics::WalkerSetup;
+    let deck = BeamDeck::PAPER;
+    let masses = deck.modal_masses();
+    let omega: Vec<f64> = deck.frequencies_hz.iter().map(|f| 2.0 * PI * f).collect();
+    let zeta = deck.damping_ratios;
+    let g = 9.81;
+    let walkers: Vec<(Gait, f64, WalkerSetup)> = (0..12)
+        .map(|j| {
+            let gait = Gait {
+                speed_dip: 0.0,
+                lateral_sway: 0.0,
+                vertical_sway: 0.0,
+                ..Gait::PAPER_GAITS[j % 3]
+            };
+            let setup = WalkerSetup {
+                start_position: -2.0 + 1.7 * j as f64,
+                start_time: 0.0137 + 0.31 * j as f64,
+                interaction: false,
+                ..WalkerSetup::default()
+            };
+            (gait, 60.0 + 3.0 * j as f64, setup)
+        })
+        .collect();
+    // Every foot step on the deck: (start, end, modal loads).
+    let mut foot_steps = Vec::new();
+    let duration = 45.0;
+    for (gait, mass, setup) in &walkers {
+        let period = gait.step_length / gait.peak_speed;
+        for i in 0.. {
+            let start = setup.start_time + i as f64 * period;
+            if start > duration {
+                break;
+            }
+            let x = setup.start_position + (i as f64 + 0.5) * gait.step_length;
+            let y = if i % 2 == 0 { 0.5 } else { -0.5 } * gait.step_width;
+            if !(0.0..=deck.length).contains(&x) {
+                continue;
+            }
+            let s = (PI * x / deck.length).sin();
+            let loads = [
+                -mass * g * s / masses[0],
+                0.0,
+                -mass * g * y * s / masses[2],
+            ];
+            foot_steps.push((start, start + period, loads));
+        }
+    }
+    let exact = |t: f64| {
+        let mut state = [[0.0; 3]; 3];
+        for &(start, end, loads) in &foot_steps {
+            for mode in [0, 2] {
+                let unit = |tau: f64| {
+                    if tau <= 0.0 {
+                        (0.0, 0.0)
+                    } else {
+                        oscillator_exact(0.0, 0.0, 1.0, omega[mode], zeta[mode], tau)
+                    }
+                };
+                let (on, on_rate) = unit(t - start);
+                let (off, off_rate) = unit(t - end);
+                state[mode][0] += loads[mode] * (on - off);
+                state[mode][1] += loads[mode] * (on_rate - off_rate);
+                if start <= t && t < end {
+                    state[mode][2] += loads[mode];
+                }
+            }
+        }
+        for mode in 0..3 {
+            let [eta, eta_dot, load] = state[mode];
+            let w = omega[mode];
+            state[mode][2] = load - 2.0 * zeta[mode] * w * eta_dot - w * w * eta;
+        }
+        state
+    };
+    let mut crowd = MultiWalkerDeck::with_walkers(
+        deck.build().unwrap(),
+        &walkers,
+        0,
+        SolverOptions { tolerance: 1e-12 },
+    )
+    .unwrap();
+    let dt = 0.05;
+    let (mut run, mut reference) = (Vec::new(), Vec::new());
+    for k in 1..=(duration / dt) as usize {
+        let t = k as f64 * dt;
+        crowd.advance_to(t).unwrap();
+        let outputs = crowd.outputs();
+        run.push([outputs.eta, outputs.eta_dot, outputs.eta_ddot]);
+        reference.push(exact(t));
+    }
+    for mode in [0, 2] {
+        for (quantity, name) in ["eta", "eta'", "eta''"].iter().enumerate() {
+            let simulated: Vec<f64> = run.iter().map(|r| r[quantity][mode]).collect();
+            let exact: Vec<f64> = reference.iter().map(|r| r[mode][quantity]).collect();
+            let deviation = relative_deviation(&simulated, &exact);
+            eprintln!(
+                "crowd of moving forces, mode {}: {name} deviates by {deviation:.1e} of its peak",
+                mode + 1
+            );
+            assert!(deviation < 1e-9, "mode {} {name}: {deviation:e}", mode + 1);
+        }
+    }
+    // Landing on every foot change would take a step per foot step at least.
+    let mut default =
+        MultiWalkerDeck::with_walkers(deck.build().unwrap(), &walkers, 0, SolverOptions::default())
+            .unwrap();
+    default.advance_to(duration).unwrap();
+    let tight = crowd.statistics().accepted_steps;
+    let steps = default.statistics().accepted_steps;
+    eprintln!(
+        "{} foot steps on the deck; integrator steps: {tight} at tolerance 1e-12, {steps} at the default",
+        foot_steps.len()
+    );
+    assert!(tight < foot_steps.len() as u64, "{tight} steps");
+    assert!(steps * 4 < foot_steps.len() as u64, "{steps} steps");
+}

@@ -6,7 +6,15 @@
 //! The integrator works on `y = (eta, eta')` and never crosses a break: a
 //! walker's start, a foot change, a walker's footprint crossing a kink of the
 //! mode shapes, a port's announced change or its loaded footprint crossing a
-//! kink. Without ports its steps may reach past the requested time and the
+//! kink. Two kinds are no breaks: the kink crossings of a walker with the
+//! interaction off (its load, `B_j m_j (g - x_r'')`, does not see its
+//! footprint), and, while the load depends on no state (no port, nobody
+//! standing, no walker of the interaction on the deck), the starts and foot
+//! changes of walkers with the interaction off: each is a jump of the load
+//! by that walker's share after it less its share before, which the stepper
+//! integrates exactly from the change on inside its step
+//! ([`Forcing::jumps`]). A crowd's steps are then set by the deck and the
+//! smooth part of the load, not by the spacing of its foot changes. Without ports its steps may reach past the requested time and the
 //! state there comes from the dense output, so they do not depend on the
 //! communication grid; with ports it lands on every communication point,
 //! since the port loads are samples valid until the next one.
@@ -49,12 +57,29 @@ impl WalkerOnDeck {
     }
 }
 
+/// The fraction of the proposed step within which the first foot change of
+/// a walker moving freely makes the step take them as jumps.
+const JUMP_REACH: f64 = 0.5;
+
+/// A foot change (or start) of a walker whose share of the load does not
+/// depend on the state, inside a step whose load does not either: the load
+/// jumps by its share after the change less its share before, and the
+/// stepper integrates that from the change on instead of stopping there.
+#[derive(Clone, Debug)]
+struct Jump {
+    time: f64,
+    before: ActiveWalker,
+    after: ActiveWalker,
+}
+
 /// The load `u = eta'' - q` of the stepper at its nodes, from the
 /// right-hand side of the deck with its walkers and ports.
 struct StepLoads<'a> {
     loading: Loading<'a>,
     scratch: &'a mut Scratch,
     nodes: &'a mut [FrozenLoad],
+    jumps: &'a [Jump],
+    jump_times: &'a [f64],
 }
 
 impl Forcing for StepLoads<'_> {
@@ -70,6 +95,18 @@ impl Forcing for StepLoads<'_> {
 
     fn depends_on_state(&self) -> bool {
         self.loading.depends_on_state()
+    }
+
+    fn jumps(&self) -> &[f64] {
+        self.jump_times
+    }
+
+    fn jump_load(&mut self, jump: usize, t: f64, u: &mut [f64]) -> Result<(), SimError> {
+        let Jump { before, after, .. } = &self.jumps[jump];
+        u.fill(0.0);
+        after.add_free_load(t, 1.0, u);
+        before.add_free_load(t, -1.0, u);
+        Ok(())
     }
 }
 
@@ -154,6 +191,9 @@ pub struct Engine {
     scratch: Scratch,
     /// The stepper's nodes, frozen once per step.
     frozen: Vec<FrozenLoad>,
+    /// The jumps the step under way may meet, by time.
+    jumps: Vec<Jump>,
+    jump_times: Vec<f64>,
 }
 
 impl Engine {
@@ -197,6 +237,8 @@ impl Engine {
             active: Vec::new(),
             scratch: Scratch::new(n),
             frozen: vec![FrozenLoad::default(); DEGREE + 1],
+            jumps: Vec::new(),
+            jump_times: Vec::new(),
             walkers,
             ports: Ports::new(ports, n),
             time: 0.0,
@@ -424,7 +466,11 @@ impl Engine {
         let walkers = self.walkers.iter_mut().zip(&self.frames);
         for ((on_deck, frame), event_break) in walkers.zip(&mut self.event_breaks) {
             while node_time >= on_deck.walker.next_event_time() {
-                if event_is_break(frame, &self.deck, &on_deck.walker) {
+                // A change before the node was a jump of the last step,
+                // already in the load at the node.
+                if on_deck.walker.next_event_time() == node_time
+                    && event_is_break(frame, &self.deck, &on_deck.walker)
+                {
                     self.stepper.invalidate_derivative();
                 }
                 on_deck.walker.take_next_event();
@@ -439,12 +485,45 @@ impl Engine {
         }
     }
 
-    /// The next break after the node (infinite if none).
-    fn next_break(&self, t_end: f64) -> f64 {
+    /// Whether walker `j`'s share of the load depends on no state
+    /// ([`WalkerOnDeck::moves_freely`]): its kink crossings are no breaks.
+    fn moves_freely(&self, j: usize) -> bool {
+        self.walkers[j].moves_freely()
+    }
+
+    /// Whether the step from the node takes the foot changes of walkers
+    /// that move freely as jumps: the load depends on no state (no ports,
+    /// nobody standing, no walker of the interaction on the deck; one that
+    /// steps on is a break), and landing on the first would cut the step
+    /// the stepper proposes by more than [`JUMP_REACH`] of it (a lone
+    /// walker's foot changes, far apart, cost less as breaks). Needs the
+    /// shares at the node and the walkers' next breaks.
+    fn jumps_allowed(&self) -> bool {
+        let state_free = self.ports.is_empty()
+            && self.standing.is_empty()
+            && (self.active.iter().enumerate())
+                .all(|(j, share)| self.moves_freely(j) || share.loading_motion().is_none());
+        let first = (self.event_breaks.iter().enumerate())
+            .filter(|&(j, _)| self.moves_freely(j))
+            .fold(f64::INFINITY, |first, (_, &time)| first.min(time));
+        let reach = JUMP_REACH * self.stepper.proposed_width();
+        state_free && first < self.stepper.node_time() + reach
+    }
+
+    /// The next break after the node (infinite if none); the foot changes
+    /// of walkers that move freely are none if `jumps` are allowed.
+    fn next_break(&self, t_end: f64, jumps: bool) -> f64 {
         let node_time = self.stepper.node_time();
         let resolution = 1e-12 * node_time.abs().max(1.0);
         let mut limit = f64::INFINITY;
-        for (&event_break, crossings) in self.event_breaks.iter().zip(&self.crossings) {
+        let walkers = self.event_breaks.iter().zip(&self.crossings).enumerate();
+        for (j, (&event_break, crossings)) in walkers {
+            if self.moves_freely(j) {
+                if !jumps {
+                    limit = limit.min(event_break);
+                }
+                continue;
+            }
             limit = limit.min(event_break);
             limit = (crossings.times.iter())
                 .filter(|&&t| t > node_time + resolution)
@@ -456,14 +535,52 @@ impl Engine {
         limit
     }
 
+    /// The jumps a step from the node may meet: every change of the load
+    /// by a walker that moves freely, up to the longest step.
+    fn find_jumps(&mut self) {
+        self.jumps.clear();
+        self.jump_times.clear();
+        let horizon = self.stepper.node_time() + self.stepper.max_step();
+        for j in 0..self.walkers.len() {
+            if !self.moves_freely(j) {
+                continue;
+            }
+            let on_deck = &self.walkers[j];
+            let frame = &self.frames[j];
+            let mut schedule = on_deck.walker;
+            let mut before: Option<ActiveWalker> = None;
+            while schedule.next_event_time() < horizon {
+                let time = schedule.next_event_time();
+                let changes = event_is_break(frame, &self.deck, &schedule);
+                schedule.take_next_event();
+                if !changes {
+                    continue;
+                }
+                let samples = self.scratch.samples();
+                let after = on_deck.active(
+                    &schedule,
+                    frame.clone(),
+                    &self.deck,
+                    &self.coefficients,
+                    samples,
+                );
+                let before = before
+                    .replace(after.clone())
+                    .unwrap_or_else(|| self.active[j].clone());
+                self.jumps.push(Jump {
+                    time,
+                    before,
+                    after,
+                });
+            }
+        }
+        self.jumps.sort_by(|a, b| a.time.total_cmp(&b.time));
+        self.jump_times
+            .extend(self.jumps.iter().map(|jump| jump.time));
+    }
+
     fn integrate_one_step(&mut self, t_end: f64) -> Result<(), SimError> {
         self.take_events();
-        let next_break = self.next_break(t_end);
-        let limit = if self.ports.is_empty() {
-            next_break
-        } else {
-            next_break.min(t_end)
-        };
         if self.active.len() != self.walkers.len() {
             let samples = self.scratch.samples();
             self.active = (self.walkers.iter().zip(&self.frames))
@@ -483,6 +600,19 @@ impl Engine {
                 samples,
             );
         }
+        let jumps = self.jumps_allowed();
+        let next_break = self.next_break(t_end, jumps);
+        let limit = if self.ports.is_empty() {
+            next_break
+        } else {
+            next_break.min(t_end)
+        };
+        if jumps {
+            self.find_jumps();
+        } else {
+            self.jumps.clear();
+            self.jump_times.clear();
+        }
         let loading = Loading {
             deck: &self.deck,
             coefficients: &self.coefficients,
@@ -495,6 +625,8 @@ impl Engine {
             loading,
             scratch: &mut self.scratch,
             nodes: &mut self.frozen,
+            jumps: &self.jumps,
+            jump_times: &self.jump_times,
         };
         let taken = self.stepper.step(&mut forcing, limit)?;
         if taken.landed && limit == next_break {
@@ -680,7 +812,14 @@ impl Engine {
             return Err(StateError::Invalid("time"));
         }
         for ((on_deck, schedule), frame) in walkers.iter_mut().zip(schedules).zip(&self.frames) {
-            if !lags_off_the_deck(frame, &self.deck, &schedule, node_time) {
+            // A walker moving freely may lag by the jumps of the last step
+            // too: its schedule stands as at the step's start.
+            let stands_at = if on_deck.moves_freely() {
+                stepper.step_start()
+            } else {
+                node_time
+            };
+            if !lags_off_the_deck(frame, &self.deck, &schedule, stands_at) {
                 return Err(StateError::Invalid("walker schedule"));
             }
             on_deck.walker = schedule;

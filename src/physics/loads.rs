@@ -108,6 +108,21 @@ impl ActiveWalker {
     pub fn loading_motion(&self) -> Option<&HeadedMotion> {
         self.motion.as_ref().filter(|_| self.on_deck)
     }
+
+    /// Adds `sign B_j m_j (g - x_r'')` at `t` to `u`: the share of a walker
+    /// with the interaction off (MODEL.md "Many walkers"), zero while it
+    /// does not load the deck. Valid past the end of its step, continued
+    /// smoothly: a jump's share before the change is taken after it.
+    pub fn add_free_load(&self, t: f64, sign: f64, u: &mut [f64]) {
+        let Some(motion) = self.loading_motion() else {
+            return;
+        };
+        let reference = motion.reference(t);
+        let force = (self.gravity - Vector3::from(reference.acceleration)) * (sign * self.mass);
+        for (u, row) in u.iter_mut().zip(&self.rows) {
+            *u += row.dot(&force);
+        }
+    }
 }
 
 /// Work space of the right-hand side.

@@ -12,6 +12,15 @@
 //! state (the interaction terms, of the order of the walkers' mass over the
 //! modal mass), the node states and loads are iterated to a fixed point.
 //!
+//! Jumps: where the load jumps by an amount that does not depend on the
+//! state (a foot change of a walker with the interaction off), the step
+//! goes on. The jump's change of the load is interpolated at its own nodes
+//! from its instant to the step's end, at the lowest degree that meets the
+//! tolerance, and its response from rest at its instant is added to the
+//! state: at the end by the Taylor series of the kernel
+//! ([`crate::physics::modal_response::EndResponse`]), inside the step for
+//! the dense output likewise on the part of the interval elapsed.
+//!
 //! Error control: the two highest Chebyshev coefficients of the load (as
 //! the deck response they cause) and of the state (the accuracy of the
 //! dense output) against the FMI tolerance times the running peak of each
@@ -32,11 +41,12 @@
 //! nodes and their loads, and only shortened at the highest.
 
 use crate::codec::{Reader, Writer};
+use crate::physics::chebyshev::gauss_legendre;
 use crate::physics::chebyshev::LobattoNodes;
 use crate::physics::coupled::ModeCoefficients;
 use crate::physics::error::{SimError, StateError};
 use crate::physics::integrator::{Statistics, Taken};
-use crate::physics::modal_response::{Oscillator, WeightCache};
+use crate::physics::modal_response::{rest_response_points, EndResponse, Oscillator, WeightCache};
 
 /// Degrees of the load's interpolant a step may take, lowest first: nested
 /// Chebyshev-Lobatto sets, node `i` of one being node `2 i` of the next.
@@ -77,6 +87,18 @@ const WHOLE_STATE_ERROR: f64 = 1e-3;
 /// Widths this close (relative) to the last one reuse its bits.
 const SAME_WIDTH: f64 = 1e-12;
 
+/// The error norm at which a jump's interpolant is taken at the lowest
+/// degree that reaches it, leaving room for the step's own.
+const JUMP_ERROR: f64 = 0.25;
+
+/// Jumps a saved dense step may hold: far more than a step of the largest
+/// crowd meets (a foot change every few microseconds).
+const MAX_SAVED_JUMPS: u64 = 10_000_000;
+
+/// Without a break ahead, a step keeps the last width until the proposal
+/// exceeds it by this factor.
+const GROWTH: f64 = 1.5;
+
 /// What the stepper needs from the system: the load `u = eta'' - q` at the
 /// nodes of a step. A node is prepared once per step (everything that does
 /// not depend on the state) and may then be loaded at several states. Nodes
@@ -88,6 +110,35 @@ pub trait Forcing {
     fn load(&mut self, node: usize, y: &[f64], u: &mut [f64]) -> Result<(), SimError>;
     /// Whether `u` depends on the state at all (if not, one pass suffices).
     fn depends_on_state(&self) -> bool;
+    /// Instants after the node, ascending, at which `u` jumps by an amount
+    /// that does not depend on the state (a walker's foot change while the
+    /// load depends on no state). A step does not stop at them: each one's
+    /// change of the load is integrated exactly from its instant on
+    /// ([`Forcing::jump_load`]). None unless `depends_on_state` is false.
+    fn jumps(&self) -> &[f64] {
+        &[]
+    }
+    /// At `t` at or after jump `i`: `u` just after it less `u` just before
+    /// it, each continued smoothly to `t`.
+    fn jump_load(&mut self, _jump: usize, _t: f64, _u: &mut [f64]) -> Result<(), SimError> {
+        Ok(())
+    }
+}
+
+/// A jump of the load inside a step ([`Forcing::jumps`]): its change of
+/// `u` at the Chebyshev-Lobatto nodes of `[time, time + width]`, the rest of
+/// the step, at the lowest degree that resolves it (its own). Its response
+/// from rest at `time` adds to the state from the rest of the step's load.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct SwitchedLoad {
+    time: f64,
+    width: f64,
+    /// Index into [`DEGREES`].
+    level: usize,
+    /// Node-major, one value per mode.
+    loads: Vec<f64>,
+    /// The error norm of its interpolant.
+    error: f64,
 }
 
 /// The last step: the state at every node, for the dense output.
@@ -105,6 +156,9 @@ struct DenseStep {
     /// The load `u` at every node, node-major: its interpolant with `q` of
     /// the dense state gives `eta''` inside the step.
     loads: Vec<f64>,
+    /// The jumps of the load inside the step: the states and loads above
+    /// leave them out.
+    switched: Vec<SwitchedLoad>,
 }
 
 /// The integrator's state (see the module documentation).
@@ -113,6 +167,11 @@ pub struct Stepper {
     oscillators: Vec<Oscillator>,
     /// The nodes of each degree of [`DEGREES`].
     levels: Vec<LobattoNodes>,
+    /// The Gauss-Legendre rule of each degree for jumps of the load
+    /// ([`rest_response_points`]).
+    rest_rules: Vec<(Vec<f64>, Vec<f64>)>,
+    /// The response at a step's end to a jump, per degree.
+    end_responses: Vec<EndResponse>,
     tolerance: f64,
     max_step: f64,
     cache: WeightCache,
@@ -145,6 +204,11 @@ pub struct Stepper {
     /// The four highest Chebyshev coefficients of each component.
     highest: Vec<[f64; 4]>,
     inverse_scale: Vec<f64>,
+    /// The jumps of the load inside the last attempt: the first
+    /// `switched_count`, and their response at its end.
+    switched: Vec<SwitchedLoad>,
+    switched_count: usize,
+    switched_end: Vec<f64>,
 }
 
 /// The error norm of component `j`'s tail at a degree: `(j, tail, degree)`.
@@ -167,6 +231,12 @@ impl Stepper {
         Self {
             oscillators,
             levels: DEGREES.iter().map(|&p| LobattoNodes::new(p)).collect(),
+            rest_rules: (DEGREES.iter())
+                .map(|&p| gauss_legendre(rest_response_points(p)))
+                .collect(),
+            end_responses: (DEGREES.iter())
+                .map(|&p| EndResponse::new(&LobattoNodes::new(p)))
+                .collect(),
             tolerance,
             max_step: (MAX_PHASE / fastest).min(MAX_STEP),
             cache: WeightCache::new(&DEGREES),
@@ -188,6 +258,28 @@ impl Stepper {
             whole_state: true,
             highest: Vec::new(),
             inverse_scale: vec![0.0; 2 * n],
+            switched: Vec::new(),
+            switched_count: 0,
+            switched_end: vec![0.0; 2 * n],
+        }
+    }
+
+    /// The longest step the deck's fastest mode allows.
+    pub fn max_step(&self) -> f64 {
+        self.max_step
+    }
+
+    /// The width the next step would take without a break ahead.
+    pub fn proposed_width(&self) -> f64 {
+        self.choose(f64::INFINITY).1.min(self.max_step)
+    }
+
+    /// The start of the last step (the node if no step is kept).
+    pub fn step_start(&self) -> f64 {
+        if self.dense_valid {
+            self.dense.start
+        } else {
+            self.node_time
         }
     }
 
@@ -212,6 +304,10 @@ impl Stepper {
         let (width, landed) = if interval.is_finite() {
             let divisions = (interval / desired * (1.0 - 1e-9)).ceil().max(1.0);
             (interval / divisions, divisions == 1.0)
+        } else if self.last_width <= desired && desired < GROWTH * self.last_width {
+            // No break ahead: keep the last width (and its weights) until
+            // the proposal has grown by a good margin.
+            (self.last_width, false)
         } else {
             (desired, false)
         };
@@ -256,9 +352,9 @@ impl Stepper {
         let (mut width, mut landed) = self.width_towards(limit, desired);
         let mut raised = false;
         loop {
-            match self.attempt(forcing, level, width, raised, &mut evaluations)? {
+            let end = if landed { limit } else { t0 + width };
+            match self.attempt(forcing, level, width, end, raised, &mut evaluations)? {
                 Some(errors) if errors[level] <= 1.0 => {
-                    let end = if landed { limit } else { t0 + width };
                     self.accept(level, width, end)?;
                     for (l, proposal) in self.proposals.iter_mut().enumerate() {
                         *proposal = width * step_factor(errors[l], rejections > 0, DEGREES[l]);
@@ -304,8 +400,18 @@ impl Stepper {
         let n = self.oscillators.len();
         let dim = 2 * n;
         let last = DEGREES[level];
-        let end_state = &self.states[last * dim..(last + 1) * dim];
-        if end_state.iter().any(|v| !v.is_finite()) {
+        let switched = &self.switched[..self.switched_count];
+        let smooth_end = &self.states[last * dim..(last + 1) * dim];
+        // The end state: the smooth part's plus the jumps' responses.
+        let end_state = smooth_end.iter().zip(&self.switched_end);
+        let end_state = end_state.map(|(value, jump)| {
+            if switched.is_empty() {
+                *value
+            } else {
+                value + jump
+            }
+        });
+        if end_state.clone().any(|v| !v.is_finite()) {
             return Err(SimError::NonFinite {
                 time: self.node_time,
             });
@@ -323,10 +429,28 @@ impl Stepper {
         }
         self.dense.loads.clear();
         (self.dense.loads).extend_from_slice(&self.loads[..(last + 1) * n]);
-        self.node.copy_from_slice(end_state);
+        self.dense.switched.truncate(switched.len());
+        for (i, jump) in switched.iter().enumerate() {
+            match self.dense.switched.get_mut(i) {
+                Some(kept) => kept.clone_from(jump),
+                None => self.dense.switched.push(jump.clone()),
+            }
+        }
+        for (node, value) in self.node.iter_mut().zip(end_state) {
+            *node = value;
+        }
         // The load at the end, at the end state, starts the next step.
         self.load
             .copy_from_slice(&self.loads[last * n..(last + 1) * n]);
+        for jump in switched {
+            for (u, change) in self
+                .load
+                .iter_mut()
+                .zip(&jump.loads[jump.loads.len() - n..])
+            {
+                *u += change;
+            }
+        }
         self.dense_valid = true;
         self.node_time = end;
         self.last_width = width;
@@ -347,6 +471,7 @@ impl Stepper {
         forcing: &mut F,
         level: usize,
         width: f64,
+        end: f64,
         raised: bool,
         evaluations: &mut u64,
     ) -> Result<Errors, SimError> {
@@ -464,12 +589,75 @@ impl Stepper {
             let out = &mut self.forced[m * dim..(m + 1) * dim];
             weights.forced_part(m, &self.node, state, out);
         }
+        self.switch_loads(forcing, end)?;
         let (errors, whole_state) = self.errors(level, width);
         self.whole_state = whole_state;
         if errors.iter().any(|e| !e.is_finite()) {
             return Err(SimError::NonFinite { time: t0 });
         }
         Ok(Some(errors))
+    }
+
+    /// The jumps of the load before `end`, each from its instant to `end`
+    /// at the nodes of the lowest degree whose interpolant meets the
+    /// tolerance (the highest if none does: its error then rejects the
+    /// step), and the sum of their responses at `end`.
+    fn switch_loads<F: Forcing>(&mut self, forcing: &mut F, end: f64) -> Result<(), SimError> {
+        let n = self.oscillators.len();
+        self.switched_count = 0;
+        self.switched_end.fill(0.0);
+        let mut response = vec![0.0; 2 * n];
+        let floor = self.tolerance * ABSOLUTE_ERROR_FLOOR;
+        let (node, peaks, tolerance) = (&self.node, &self.peaks, self.tolerance);
+        let scale = |j: usize| floor + tolerance * node[j].abs().max(peaks[j]);
+        let mut tails = vec![(0.0, 0.0); n];
+        for jump in 0..forcing.jumps().len() {
+            let time = forcing.jumps()[jump];
+            if time >= end {
+                break;
+            }
+            debug_assert!(time > self.node_time && !forcing.depends_on_state());
+            if self.switched.len() == jump {
+                self.switched.push(SwitchedLoad::default());
+            }
+            let switched = &mut self.switched[jump];
+            switched.time = time;
+            switched.width = end - time;
+            for (level, (nodes, &p)) in self.levels.iter().zip(&DEGREES).enumerate() {
+                let count = nodes.theta.len();
+                switched.loads.resize(count * n, 0.0);
+                for (m, &theta) in nodes.theta.iter().enumerate() {
+                    let t = if m + 1 == count {
+                        end
+                    } else {
+                        time + theta * switched.width
+                    };
+                    forcing.jump_load(jump, t, &mut switched.loads[m * n..(m + 1) * n])?;
+                }
+                // As the step's load error (see `errors`), over its own width.
+                nodes.tails_and_rates(&switched.loads, n, 1, &mut self.highest, &mut tails);
+                let reach = switched.width / (2.0 * p as f64);
+                switched.level = level;
+                switched.error = (tails.iter().enumerate())
+                    .map(|(k, &(tail, _))| {
+                        (tail * reach * reach / scale(k)).max(tail * reach / scale(n + k))
+                    })
+                    .fold(0.0, f64::max);
+                if switched.error <= JUMP_ERROR {
+                    break;
+                }
+            }
+            let level = switched.level;
+            let (nodes, rule) = (&self.levels[level], &self.rest_rules[level]);
+            let (width, loads) = (switched.width, &switched.loads);
+            let end_response = &self.end_responses[level];
+            end_response.response(&self.oscillators, nodes, rule, width, loads, &mut response);
+            for (total, value) in self.switched_end.iter_mut().zip(&response) {
+                *total += value;
+            }
+            self.switched_count = jump + 1;
+        }
+        Ok(())
     }
 
     /// The error norm of each degree for the node loads and states of an
@@ -517,6 +705,12 @@ impl Stepper {
                 }
             }
         }
+        // Each jump's change of the load, at its own degree whatever the step's.
+        for switched in &self.switched[..self.switched_count] {
+            for error in &mut by_kind[0] {
+                *error = error.max(switched.error);
+            }
+        }
         self.highest = highest;
         let [load, whole, forced] = by_kind;
         let errors = std::array::from_fn(|l| load[l].max(whole[l].min(forced[l])));
@@ -554,6 +748,28 @@ impl Stepper {
                 *value += l * s;
             }
         }
+        let (mut response, mut restricted) = (Vec::new(), Vec::new());
+        for switched in self.dense.switched.iter().filter(|s| s.time < t) {
+            let level = switched.level;
+            let nodes = &self.levels[level];
+            let (rule, series) = (&self.rest_rules[level], &self.end_responses[level]);
+            response.resize(dim, 0.0);
+            let elapsed = (t - switched.time).min(switched.width);
+            let (width, loads) = (switched.width, &switched.loads);
+            series.response_at(
+                &self.oscillators,
+                nodes,
+                rule,
+                width,
+                loads,
+                elapsed,
+                &mut restricted,
+                &mut response,
+            );
+            for (value, jump) in y.iter_mut().zip(&response) {
+                *value += jump;
+            }
+        }
     }
 
     /// `y(t)` and `eta''(t)` for `t` in the last step from its dense output:
@@ -568,8 +784,8 @@ impl Stepper {
         }
         self.state_at(t, y);
         let nodes = &self.levels[self.dense.level];
-        let mut basis = [0.0; DEGREE + 1];
-        let basis = &mut basis[..nodes.theta.len()];
+        let mut basis_space = [0.0; DEGREE + 1];
+        let basis = &mut basis_space[..nodes.theta.len()];
         nodes.basis_at((t - self.dense.start) / self.dense.width, basis);
         let n = eta_ddot.len();
         let (eta, eta_dot) = y.split_at(n);
@@ -579,6 +795,17 @@ impl Stepper {
         for (l, loads) in basis.iter().zip(self.dense.loads.chunks_exact(n)) {
             for (a, u) in eta_ddot.iter_mut().zip(loads) {
                 *a += l * u;
+            }
+        }
+        for switched in self.dense.switched.iter().filter(|s| s.time <= t) {
+            let theta = ((t - switched.time) / switched.width).min(1.0);
+            let nodes = &self.levels[switched.level];
+            let basis = &mut basis_space[..nodes.theta.len()];
+            nodes.basis_at(theta, basis);
+            for (l, loads) in basis.iter().zip(switched.loads.chunks_exact(n)) {
+                for (a, u) in eta_ddot.iter_mut().zip(loads) {
+                    *a += l * u;
+                }
             }
         }
         true
@@ -638,6 +865,14 @@ impl Stepper {
             w.f64(self.dense.width);
             w.f64s(&self.dense.states);
             w.f64s(&self.dense.loads);
+            w.u64(self.dense.switched.len() as u64);
+            for switched in &self.dense.switched {
+                w.f64(switched.time);
+                w.f64(switched.width);
+                w.u64(DEGREES[switched.level] as u64);
+                w.f64(switched.error);
+                w.f64s(&switched.loads);
+            }
         }
         w.f64s(&self.peaks);
         w.u64(self.statistics.accepted_steps);
@@ -678,6 +913,27 @@ impl Stepper {
                 .loads
                 .resize((degree as usize + 1) * self.load.len(), 0.0);
             r.f64s_into(&mut next.dense.loads, "dense loads")?;
+            let jumps = r.u64("jumps")?;
+            if jumps > MAX_SAVED_JUMPS {
+                return Err(StateError::Invalid("jumps"));
+            }
+            next.dense.switched.clear();
+            for _ in 0..jumps {
+                let time = r.f64("jump time")?;
+                let width = r.f64("jump width")?;
+                let degree = r.u64("jump degree")?;
+                let level = (DEGREES.iter().position(|&p| p as u64 == degree))
+                    .ok_or(StateError::Invalid("jump degree"))?;
+                let mut switched = SwitchedLoad {
+                    time,
+                    width,
+                    level,
+                    error: r.f64("jump error")?,
+                    loads: vec![0.0; (degree as usize + 1) * self.load.len()],
+                };
+                r.f64s_into(&mut switched.loads, "jump loads")?;
+                next.dense.switched.push(switched);
+            }
         }
         r.f64s_into(&mut next.peaks, "peaks")?;
         next.statistics = Statistics {
@@ -700,12 +956,20 @@ impl Stepper {
         if !(finite(&next.node) && finite(&next.load) && finite(&next.peaks)) {
             return Err(StateError::Invalid("modal state"));
         }
+        let jump_ok = |s: &SwitchedLoad| {
+            s.time > next.dense.start
+                && s.time < next.node_time
+                && s.width > 0.0
+                && (s.time + s.width - next.node_time).abs() <= 1e-9 * next.node_time.max(1.0)
+                && finite(&s.loads)
+        };
         if next.dense_valid
             && !(next.dense.start.is_finite()
                 && next.dense.width > 0.0
                 && next.dense.start <= next.node_time
                 && finite(&next.dense.states)
-                && finite(&next.dense.loads))
+                && finite(&next.dense.loads)
+                && next.dense.switched.iter().all(jump_ok))
         {
             return Err(StateError::Invalid("dense output"));
         }

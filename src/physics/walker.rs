@@ -309,6 +309,12 @@ pub struct WalkerOnDeck {
 }
 
 impl WalkerOnDeck {
+    /// Whether its share of the load depends on no state: the interaction
+    /// off, or no mass. Its footprint then plays no part in the load.
+    pub fn moves_freely(&self) -> bool {
+        !self.setup.interaction || self.mass == 0.0
+    }
+
     /// A walker due to start at `setup.start_time`, after checking every value.
     pub fn new(setup: WalkerSetup, gait: Gait, mass: f64) -> Result<Self, ParamError> {
         gait.validate()?;
