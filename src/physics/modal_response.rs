@@ -228,7 +228,9 @@ pub fn response_from_rest(
 /// in a few dozen terms without cancelling more than three digits.
 #[derive(Clone, Debug)]
 pub struct EndResponse {
-    nodes: usize,
+    nodes: LobattoNodes,
+    /// The rule of [`response_from_rest`] for these nodes.
+    rule: (Vec<f64>, Vec<f64>),
     /// `[j * nodes + i]`: `m_ij`.
     moments: Vec<f64>,
 }
@@ -260,30 +262,23 @@ impl EndResponse {
             }
         }
         Self {
-            nodes: count,
+            nodes: nodes.clone(),
+            rule: gauss_legendre(rest_response_points(nodes.degree())),
             moments,
         }
     }
 
     /// `(eta, eta')` of every mode at `width` from rest at 0 under the load
     /// `loads` at the nodes of `[0, width]` (node-major, one value per
-    /// mode), into `out` (`eta` then `eta'`); `rule` and `nodes` serve
-    /// [`response_from_rest`] where the series does not.
-    pub fn response(
-        &self,
-        oscillators: &[Oscillator],
-        nodes: &LobattoNodes,
-        rule: &(Vec<f64>, Vec<f64>),
-        width: f64,
-        loads: &[f64],
-        out: &mut [f64],
-    ) {
+    /// mode), into `out` (`eta` then `eta'`).
+    pub fn response(&self, oscillators: &[Oscillator], width: f64, loads: &[f64], out: &mut [f64]) {
         let n = oscillators.len();
-        let count = self.nodes;
+        let count = self.nodes.theta.len();
         let fastest = (oscillators.iter())
             .map(|o| o.omega_squared.sqrt())
             .fold(0.0, f64::max);
         if fastest * width > MAX_SERIES_ARGUMENT || width.is_nan() {
+            let (nodes, rule) = (&self.nodes, &self.rule);
             response_from_rest(oscillators, nodes, rule, width, loads, width, out);
             return;
         }
@@ -326,14 +321,10 @@ impl EndResponse {
     /// the load's interpolant restricted to `[0, elapsed]` is the
     /// interpolant through its own nodes there (the same polynomial), which
     /// `restricted` (work space) takes.
-    #[allow(clippy::too_many_arguments)]
     pub fn response_at(
         &self,
         oscillators: &[Oscillator],
-        nodes: &LobattoNodes,
-        rule: &(Vec<f64>, Vec<f64>),
-        width: f64,
-        loads: &[f64],
+        (width, loads): (f64, &[f64]),
         elapsed: f64,
         restricted: &mut Vec<f64>,
         out: &mut [f64],
@@ -343,13 +334,13 @@ impl EndResponse {
             return;
         }
         if elapsed >= width {
-            return self.response(oscillators, nodes, rule, width, loads, out);
+            return self.response(oscillators, width, loads, out);
         }
-        let n = oscillators.len();
+        let (n, nodes) = (oscillators.len(), &self.nodes);
         restricted.clear();
-        restricted.resize(self.nodes * n, 0.0);
+        restricted.resize(nodes.theta.len() * n, 0.0);
         let mut basis = [0.0; MAX_NODES];
-        let basis = &mut basis[..self.nodes];
+        let basis = &mut basis[..nodes.theta.len()];
         for (m, &theta) in nodes.theta.iter().enumerate() {
             nodes.basis_at(theta * elapsed / width, basis);
             let value = &mut restricted[m * n..(m + 1) * n];
@@ -359,7 +350,7 @@ impl EndResponse {
                 }
             }
         }
-        self.response(oscillators, nodes, rule, elapsed, restricted, out);
+        self.response(oscillators, elapsed, restricted, out);
     }
 }
 
@@ -554,7 +545,7 @@ mod tests {
                 let value = 1e-12 * 0.5 * width * width + 1e-15 * scale;
                 let rate = 1e-12 * width + 1e-15 * scale * omega.max(nu);
                 let mut out = [0.0; 2];
-                series.response(&[o], &nodes, &rule, width, &loads, &mut out);
+                series.response(&[o], width, &loads, &mut out);
                 let exact = exact_cosine_response(&o, nu, width);
                 assert!(
                     (out[0] - exact[0]).abs() < value,
@@ -572,7 +563,7 @@ mod tests {
                     assert!((out[0] - exact[0]).abs() < value, "{degree} {omega} at {t}");
                     assert!((out[1] - exact[1]).abs() < rate, "{degree} {omega} at {t}");
                     let (series, work) = (&series, &mut restricted);
-                    series.response_at(&[o], &nodes, &rule, width, &loads, t, work, &mut out);
+                    series.response_at(&[o], (width, &loads), t, work, &mut out);
                     assert!((out[0] - exact[0]).abs() < value, "{degree} {omega} at {t}");
                     assert!((out[1] - exact[1]).abs() < rate, "{degree} {omega} at {t}");
                 }

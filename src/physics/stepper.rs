@@ -41,12 +41,11 @@
 //! nodes and their loads, and only shortened at the highest.
 
 use crate::codec::{Reader, Writer};
-use crate::physics::chebyshev::gauss_legendre;
 use crate::physics::chebyshev::LobattoNodes;
 use crate::physics::coupled::ModeCoefficients;
 use crate::physics::error::{SimError, StateError};
 use crate::physics::integrator::{Statistics, Taken};
-use crate::physics::modal_response::{rest_response_points, EndResponse, Oscillator, WeightCache};
+use crate::physics::modal_response::{EndResponse, Oscillator, WeightCache};
 
 /// Degrees of the load's interpolant a step may take, lowest first: nested
 /// Chebyshev-Lobatto sets, node `i` of one being node `2 i` of the next.
@@ -167,9 +166,6 @@ pub struct Stepper {
     oscillators: Vec<Oscillator>,
     /// The nodes of each degree of [`DEGREES`].
     levels: Vec<LobattoNodes>,
-    /// The Gauss-Legendre rule of each degree for jumps of the load
-    /// ([`rest_response_points`]).
-    rest_rules: Vec<(Vec<f64>, Vec<f64>)>,
     /// The response at a step's end to a jump, per degree.
     end_responses: Vec<EndResponse>,
     tolerance: f64,
@@ -231,9 +227,6 @@ impl Stepper {
         Self {
             oscillators,
             levels: DEGREES.iter().map(|&p| LobattoNodes::new(p)).collect(),
-            rest_rules: (DEGREES.iter())
-                .map(|&p| gauss_legendre(rest_response_points(p)))
-                .collect(),
             end_responses: (DEGREES.iter())
                 .map(|&p| EndResponse::new(&LobattoNodes::new(p)))
                 .collect(),
@@ -648,10 +641,9 @@ impl Stepper {
                 }
             }
             let level = switched.level;
-            let (nodes, rule) = (&self.levels[level], &self.rest_rules[level]);
             let (width, loads) = (switched.width, &switched.loads);
             let end_response = &self.end_responses[level];
-            end_response.response(&self.oscillators, nodes, rule, width, loads, &mut response);
+            end_response.response(&self.oscillators, width, loads, &mut response);
             for (total, value) in self.switched_end.iter_mut().zip(&response) {
                 *total += value;
             }
@@ -750,22 +742,12 @@ impl Stepper {
         }
         let (mut response, mut restricted) = (Vec::new(), Vec::new());
         for switched in self.dense.switched.iter().filter(|s| s.time < t) {
-            let level = switched.level;
-            let nodes = &self.levels[level];
-            let (rule, series) = (&self.rest_rules[level], &self.end_responses[level]);
+            let series = &self.end_responses[switched.level];
             response.resize(dim, 0.0);
             let elapsed = (t - switched.time).min(switched.width);
-            let (width, loads) = (switched.width, &switched.loads);
-            series.response_at(
-                &self.oscillators,
-                nodes,
-                rule,
-                width,
-                loads,
-                elapsed,
-                &mut restricted,
-                &mut response,
-            );
+            let interval = (switched.width, &switched.loads[..]);
+            let (work, out) = (&mut restricted, &mut response);
+            series.response_at(&self.oscillators, interval, elapsed, work, out);
             for (value, jump) in y.iter_mut().zip(&response) {
                 *value += jump;
             }
