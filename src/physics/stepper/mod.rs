@@ -40,12 +40,15 @@
 //! first raised to the next degree at the same width, keeping its prepared
 //! nodes and their loads, and only shortened at the highest.
 
-use crate::codec::{Reader, Writer};
 use crate::physics::chebyshev::LobattoNodes;
 use crate::physics::coupled::ModeCoefficients;
-use crate::physics::error::{SimError, StateError};
+use crate::physics::error::SimError;
 use crate::physics::integrator::{Statistics, Taken};
 use crate::physics::modal_response::{EndResponse, Oscillator, WeightCache};
+use jumps::SwitchedLoad;
+
+mod jumps;
+mod saved;
 
 /// Degrees of the load's interpolant a step may take, lowest first: nested
 /// Chebyshev-Lobatto sets, node `i` of one being node `2 i` of the next.
@@ -86,14 +89,6 @@ const WHOLE_STATE_ERROR: f64 = 1e-3;
 /// Widths this close (relative) to the last one reuse its bits.
 const SAME_WIDTH: f64 = 1e-12;
 
-/// The error norm at which a jump's interpolant is taken at the lowest
-/// degree that reaches it, leaving room for the step's own.
-const JUMP_ERROR: f64 = 0.25;
-
-/// Jumps a saved dense step may hold: far more than a step of the largest
-/// crowd meets (a foot change every few microseconds).
-const MAX_SAVED_JUMPS: u64 = 10_000_000;
-
 /// Without a break ahead, a step keeps the last width until the proposal
 /// exceeds it by this factor.
 const GROWTH: f64 = 1.5;
@@ -122,22 +117,6 @@ pub trait Forcing {
     fn jump_load(&mut self, _jump: usize, _t: f64, _u: &mut [f64]) -> Result<(), SimError> {
         Ok(())
     }
-}
-
-/// A jump of the load inside a step ([`Forcing::jumps`]): its change of
-/// `u` at the Chebyshev-Lobatto nodes of `[time, time + width]`, the rest of
-/// the step, at the lowest degree that resolves it (its own). Its response
-/// from rest at `time` adds to the state from the rest of the step's load.
-#[derive(Clone, Debug, Default, PartialEq)]
-struct SwitchedLoad {
-    time: f64,
-    width: f64,
-    /// Index into [`DEGREES`].
-    level: usize,
-    /// Node-major, one value per mode.
-    loads: Vec<f64>,
-    /// The error norm of its interpolant.
-    error: f64,
 }
 
 /// The last step: the state at every node, for the dense output.
@@ -591,67 +570,6 @@ impl Stepper {
         Ok(Some(errors))
     }
 
-    /// The jumps of the load before `end`, each from its instant to `end`
-    /// at the nodes of the lowest degree whose interpolant meets the
-    /// tolerance (the highest if none does: its error then rejects the
-    /// step), and the sum of their responses at `end`.
-    fn switch_loads<F: Forcing>(&mut self, forcing: &mut F, end: f64) -> Result<(), SimError> {
-        let n = self.oscillators.len();
-        self.switched_count = 0;
-        self.switched_end.fill(0.0);
-        let mut response = vec![0.0; 2 * n];
-        let floor = self.tolerance * ABSOLUTE_ERROR_FLOOR;
-        let (node, peaks, tolerance) = (&self.node, &self.peaks, self.tolerance);
-        let scale = |j: usize| floor + tolerance * node[j].abs().max(peaks[j]);
-        let mut tails = vec![(0.0, 0.0); n];
-        for jump in 0..forcing.jumps().len() {
-            let time = forcing.jumps()[jump];
-            if time >= end {
-                break;
-            }
-            debug_assert!(time > self.node_time && !forcing.depends_on_state());
-            if self.switched.len() == jump {
-                self.switched.push(SwitchedLoad::default());
-            }
-            let switched = &mut self.switched[jump];
-            switched.time = time;
-            switched.width = end - time;
-            for (level, (nodes, &p)) in self.levels.iter().zip(&DEGREES).enumerate() {
-                let count = nodes.theta.len();
-                switched.loads.resize(count * n, 0.0);
-                for (m, &theta) in nodes.theta.iter().enumerate() {
-                    let t = if m + 1 == count {
-                        end
-                    } else {
-                        time + theta * switched.width
-                    };
-                    forcing.jump_load(jump, t, &mut switched.loads[m * n..(m + 1) * n])?;
-                }
-                // As the step's load error (see `errors`), over its own width.
-                nodes.tails_and_rates(&switched.loads, n, 1, &mut self.highest, &mut tails);
-                let reach = switched.width / (2.0 * p as f64);
-                switched.level = level;
-                switched.error = (tails.iter().enumerate())
-                    .map(|(k, &(tail, _))| {
-                        (tail * reach * reach / scale(k)).max(tail * reach / scale(n + k))
-                    })
-                    .fold(0.0, f64::max);
-                if switched.error <= JUMP_ERROR {
-                    break;
-                }
-            }
-            let level = switched.level;
-            let (width, loads) = (switched.width, &switched.loads);
-            let end_response = &self.end_responses[level];
-            end_response.response(&self.oscillators, width, loads, &mut response);
-            for (total, value) in self.switched_end.iter_mut().zip(&response) {
-                *total += value;
-            }
-            self.switched_count = jump + 1;
-        }
-        Ok(())
-    }
-
     /// The error norm of each degree for the node loads and states of an
     /// attempt of degree `DEGREES[level]`: the lower degrees from every
     /// other node, the higher ones by the decay rate of the top Chebyshev
@@ -740,18 +658,7 @@ impl Stepper {
                 *value += l * s;
             }
         }
-        let (mut response, mut restricted) = (Vec::new(), Vec::new());
-        for switched in self.dense.switched.iter().filter(|s| s.time < t) {
-            let series = &self.end_responses[switched.level];
-            response.resize(dim, 0.0);
-            let elapsed = (t - switched.time).min(switched.width);
-            let interval = (switched.width, &switched.loads[..]);
-            let (work, out) = (&mut restricted, &mut response);
-            series.response_at(&self.oscillators, interval, elapsed, work, out);
-            for (value, jump) in y.iter_mut().zip(&response) {
-                *value += jump;
-            }
-        }
+        self.add_jump_states(t, y);
     }
 
     /// `y(t)` and `eta''(t)` for `t` in the last step from its dense output:
@@ -766,8 +673,8 @@ impl Stepper {
         }
         self.state_at(t, y);
         let nodes = &self.levels[self.dense.level];
-        let mut basis_space = [0.0; DEGREE + 1];
-        let basis = &mut basis_space[..nodes.theta.len()];
+        let mut basis = [0.0; DEGREE + 1];
+        let basis = &mut basis[..nodes.theta.len()];
         nodes.basis_at((t - self.dense.start) / self.dense.width, basis);
         let n = eta_ddot.len();
         let (eta, eta_dot) = y.split_at(n);
@@ -779,17 +686,7 @@ impl Stepper {
                 *a += l * u;
             }
         }
-        for switched in self.dense.switched.iter().filter(|s| s.time <= t) {
-            let theta = ((t - switched.time) / switched.width).min(1.0);
-            let nodes = &self.levels[switched.level];
-            let basis = &mut basis_space[..nodes.theta.len()];
-            nodes.basis_at(theta, basis);
-            for (l, loads) in basis.iter().zip(switched.loads.chunks_exact(n)) {
-                for (a, u) in eta_ddot.iter_mut().zip(loads) {
-                    *a += l * u;
-                }
-            }
-        }
+        self.add_jump_loads(t, eta_ddot);
         true
     }
 
@@ -827,136 +724,6 @@ impl Stepper {
     /// The load jumps at the node (a break): evaluate it afresh.
     pub fn invalidate_derivative(&mut self) {
         self.load_valid = false;
-    }
-
-    /// Appends the complete state, bit-exact.
-    pub fn write(&self, w: &mut Writer) {
-        w.f64(self.node_time);
-        for &proposal in &self.proposals {
-            w.f64(proposal);
-        }
-        w.f64(self.last_width);
-        w.f64s(&self.node);
-        w.bool(self.load_valid);
-        w.f64s(&self.load);
-        w.bool(self.dense_valid);
-        if self.dense_valid {
-            w.u64(DEGREES[self.dense.level] as u64);
-            w.bool(self.dense.whole_state);
-            w.f64(self.dense.start);
-            w.f64(self.dense.width);
-            w.f64s(&self.dense.states);
-            w.f64s(&self.dense.loads);
-            w.u64(self.dense.switched.len() as u64);
-            for switched in &self.dense.switched {
-                w.f64(switched.time);
-                w.f64(switched.width);
-                w.u64(DEGREES[switched.level] as u64);
-                w.f64(switched.error);
-                w.f64s(&switched.loads);
-            }
-        }
-        w.f64s(&self.peaks);
-        w.u64(self.statistics.accepted_steps);
-        w.u64(self.statistics.rejected_steps);
-        w.u64(self.statistics.rhs_evaluations);
-        for &steps in &self.statistics.steps_by_degree {
-            w.u64(steps);
-        }
-    }
-
-    /// Reads what [`Stepper::write`] wrote for a stepper of the same
-    /// modes; on error `self` is unchanged.
-    pub fn read(&mut self, r: &mut Reader<'_>) -> Result<(), StateError> {
-        let mut next = self.clone();
-        next.node_time = r.f64("node time")?;
-        for proposal in &mut next.proposals {
-            *proposal = r.f64("step size")?;
-        }
-        next.last_width = r.f64("last step size")?;
-        r.f64s_into(&mut next.node, "node")?;
-        next.load_valid = r.bool("load")?;
-        r.f64s_into(&mut next.load, "load")?;
-        next.dense_valid = r.bool("dense output")?;
-        if next.dense_valid {
-            let degree = r.u64("dense degree")?;
-            next.dense.level = DEGREES
-                .iter()
-                .position(|&p| p as u64 == degree)
-                .ok_or(StateError::Invalid("dense output degree"))?;
-            next.dense.whole_state = r.bool("dense output kind")?;
-            next.dense.start = r.f64("dense start")?;
-            next.dense.width = r.f64("dense width")?;
-            next.dense
-                .states
-                .resize((degree as usize + 1) * self.node.len(), 0.0);
-            r.f64s_into(&mut next.dense.states, "dense output")?;
-            next.dense
-                .loads
-                .resize((degree as usize + 1) * self.load.len(), 0.0);
-            r.f64s_into(&mut next.dense.loads, "dense loads")?;
-            let jumps = r.u64("jumps")?;
-            if jumps > MAX_SAVED_JUMPS {
-                return Err(StateError::Invalid("jumps"));
-            }
-            next.dense.switched.clear();
-            for _ in 0..jumps {
-                let time = r.f64("jump time")?;
-                let width = r.f64("jump width")?;
-                let degree = r.u64("jump degree")?;
-                let level = (DEGREES.iter().position(|&p| p as u64 == degree))
-                    .ok_or(StateError::Invalid("jump degree"))?;
-                let mut switched = SwitchedLoad {
-                    time,
-                    width,
-                    level,
-                    error: r.f64("jump error")?,
-                    loads: vec![0.0; (degree as usize + 1) * self.load.len()],
-                };
-                r.f64s_into(&mut switched.loads, "jump loads")?;
-                next.dense.switched.push(switched);
-            }
-        }
-        r.f64s_into(&mut next.peaks, "peaks")?;
-        next.statistics = Statistics {
-            accepted_steps: r.u64("accepted steps")?,
-            rejected_steps: r.u64("rejected steps")?,
-            rhs_evaluations: r.u64("evaluations")?,
-            steps_by_degree: [0; LEVELS],
-        };
-        for steps in &mut next.statistics.steps_by_degree {
-            *steps = r.u64("steps by degree")?;
-        }
-        let finite = |values: &[f64]| values.iter().all(|v| v.is_finite());
-        if !(next.node_time.is_finite() && next.node_time >= 0.0) {
-            return Err(StateError::Invalid("time"));
-        }
-        let width_ok = |w: f64| w.is_finite() && w >= 0.0;
-        if !(next.proposals.iter().all(|&w| width_ok(w)) && width_ok(next.last_width)) {
-            return Err(StateError::Invalid("step size"));
-        }
-        if !(finite(&next.node) && finite(&next.load) && finite(&next.peaks)) {
-            return Err(StateError::Invalid("modal state"));
-        }
-        let jump_ok = |s: &SwitchedLoad| {
-            s.time > next.dense.start
-                && s.time < next.node_time
-                && s.width > 0.0
-                && (s.time + s.width - next.node_time).abs() <= 1e-9 * next.node_time.max(1.0)
-                && finite(&s.loads)
-        };
-        if next.dense_valid
-            && !(next.dense.start.is_finite()
-                && next.dense.width > 0.0
-                && next.dense.start <= next.node_time
-                && finite(&next.dense.states)
-                && finite(&next.dense.loads)
-                && next.dense.switched.iter().all(jump_ok))
-        {
-            return Err(StateError::Invalid("dense output"));
-        }
-        *self = next;
-        Ok(())
     }
 
     /// Whether [`Stepper::state_at`] can report `t`: not after the node,
