@@ -2,11 +2,12 @@
 //! (`Engine::advance_sampling`), which the response metrics of the crowd
 //! FMUs take: the samples do not depend on how the advance is divided
 //! into communication steps, and they agree with the exact `eta''` of the
-//! coupled equations at the same instants.
+//! coupled equations at the same instants, also where a footprint leaves
+//! the deck and the load jumps.
 
 use hsi_walker::physics::engine::ModalSampler;
 use hsi_walker::physics::multi_deck::MultiWalkerDeck;
-use hsi_walker::physics::{BeamDeck, Gait, SolverOptions, WalkerSetup};
+use hsi_walker::physics::{BeamDeck, Direction, Gait, SolverOptions, WalkerSetup};
 
 /// Records `eta''` every `interval` seconds.
 struct Recorder {
@@ -47,9 +48,43 @@ fn crowd() -> MultiWalkerDeck {
     MultiWalkerDeck::with_walkers(deck, &walkers, 0, SolverOptions::default()).unwrap()
 }
 
+/// Three walkers of the interaction whose footprints leave the paper's
+/// beam within `DURATION`: two at `x = L`, one heading `-x` at `x = 0`.
+/// Past an end `phi'` at the footprint drops to zero, and the load with it
+/// (`f_r`, eq. 13): the step that starts there must see the far side.
+fn leaving() -> MultiWalkerDeck {
+    let length = BeamDeck::PAPER.length;
+    let walkers: Vec<_> = [
+        (Gait::PAPER_SLOW, length - 2.0, 0.0, Direction::PositiveX),
+        (Gait::PAPER_FAST, length - 3.5, 0.3037, Direction::PositiveX),
+        (
+            Gait::PAPER_MODERATE,
+            length - 2.5,
+            0.1411,
+            Direction::NegativeX,
+        ),
+    ]
+    .into_iter()
+    .map(|(gait, start_position, start_time, direction)| {
+        let setup = WalkerSetup {
+            start_position,
+            start_time,
+            direction,
+            ..WalkerSetup::default()
+        };
+        (gait, 75.0, setup)
+    })
+    .collect();
+    let deck = BeamDeck::PAPER.build().unwrap();
+    MultiWalkerDeck::with_walkers(deck, &walkers, 0, SolverOptions::default()).unwrap()
+}
+
 /// The samples up to `DURATION` with communication points every `step`.
 fn sampled(step: f64) -> Vec<Vec<f64>> {
-    let mut deck = crowd();
+    sampled_from(crowd(), step)
+}
+
+fn sampled_from(mut deck: MultiWalkerDeck, step: f64) -> Vec<Vec<f64>> {
     let mut recorder = Recorder {
         interval: INTERVAL,
         samples: Vec::new(),
@@ -83,8 +118,25 @@ fn samples_do_not_depend_on_the_communication_grid() {
 
 #[test]
 fn samples_match_the_exact_accelerations_at_their_instants() {
-    let samples = sampled(0.25);
-    let mut deck = crowd();
+    assert_samples_match_the_exact_accelerations(crowd, 1e-6);
+}
+
+#[test]
+fn samples_match_the_exact_accelerations_where_footprints_leave_the_deck() {
+    // Every footprint has left by the end.
+    let mut deck = leaving();
+    deck.advance_to(DURATION).unwrap();
+    assert_eq!(deck.walkers_on_deck(), 0);
+    // Taking the near side at the start of those steps left 4e-7 here.
+    assert_samples_match_the_exact_accelerations(leaving, 1e-8);
+}
+
+/// The samples of `setup`'s deck at 0.25 s communication steps against
+/// `eta''` evaluated at each instant from the state there, within
+/// `allowed` of each mode's peak.
+fn assert_samples_match_the_exact_accelerations(setup: fn() -> MultiWalkerDeck, allowed: f64) {
+    let samples = sampled_from(setup(), 0.25);
+    let mut deck = setup();
     let modes = samples[0].len();
     let mut peaks = vec![0.0f64; modes];
     let mut deviations = vec![0.0f64; modes];
@@ -102,6 +154,6 @@ fn samples_match_the_exact_accelerations_at_their_instants() {
             "mode {}: sampled eta'' within {relative:.2e} of its peak",
             k + 1
         );
-        assert!(relative < 1e-6, "mode {}: {relative:e}", k + 1);
+        assert!(relative < allowed, "mode {}: {relative:e}", k + 1);
     }
 }

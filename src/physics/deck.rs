@@ -66,7 +66,27 @@ impl ModalProperties {
 pub struct ModalDeck {
     modes: Vec<ModalProperties>,
     shapes: Arc<dyn ModeShapes>,
+    /// [`ModeShapes::kinks_along_x`], kept for [`ModalDeck::evaluate_moving`].
+    kinks: Vec<f64>,
 }
+
+/// Which limit the shapes at a moving footprint take where it crosses a
+/// kink: the load jumps there (eq. 14 has `phi'` through `f_r`, eq. 13),
+/// and a step landing on the crossing must see the side it integrates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum KinkSide {
+    /// Inside a step, where no crossing lies: the shapes at the point.
+    #[default]
+    Either,
+    /// The start of a step: the side the footprint heads into.
+    Ahead,
+    /// The end of a step: the side it comes from.
+    Behind,
+}
+
+/// A footprint this close to a kink (relative to `max(|x|, 1 m)`) is on it:
+/// the crossing instant and the footprint there agree to a few ulps.
+const ON_KINK: f64 = 1e-12;
 
 impl ModalDeck {
     /// A deck from shapes and per-mode properties (messages number modes from 1).
@@ -93,7 +113,36 @@ impl ModalDeck {
             }
             positive(&format!("deck.modal_mass[{index}]"), mode.modal_mass, "kg")?;
         }
-        Ok(Self { modes, shapes })
+        let kinks = shapes.kinks_along_x();
+        Ok(Self {
+            modes,
+            shapes,
+            kinks,
+        })
+    }
+
+    /// The shapes at a footprint `(x, y)` moving along `x` at `heading`
+    /// (`x_s'`, eq. 17): on a kink, the limit `side` asks for, taken a few
+    /// ulps off it; elsewhere, and for [`KinkSide::Either`], at the point.
+    pub fn evaluate_moving(
+        &self,
+        [x, y]: [f64; 2],
+        heading: f64,
+        side: KinkSide,
+        out: &mut [ModeSample],
+    ) {
+        let towards = match side {
+            KinkSide::Either => 0.0,
+            KinkSide::Ahead => heading.signum(),
+            KinkSide::Behind => -heading.signum(),
+        };
+        let x = match self.kinks.iter().find(|&&kink| {
+            towards != 0.0 && heading != 0.0 && (x - kink).abs() <= ON_KINK * kink.abs().max(1.0)
+        }) {
+            Some(&kink) => kink + towards * 4.0 * f64::EPSILON * kink.abs().max(1.0),
+            None => x,
+        };
+        self.shapes.evaluate(x, y, out);
     }
 
     pub fn mode_count(&self) -> usize {
@@ -231,5 +280,53 @@ impl ModeShapes for BeamShapes {
 
     fn contains(&self, x: f64, y: f64) -> bool {
         (0.0..=self.length).contains(&x) && y.abs() <= 0.5 * self.width
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The vertical mode's value and slope at `x` heading `heading`.
+    fn vertical(deck: &ModalDeck, x: f64, heading: f64, side: KinkSide) -> (f64, f64) {
+        let mut out = [ModeSample::default(); 3];
+        deck.evaluate_moving([x, 0.3], heading, side, &mut out);
+        (out[0].value[2], out[0].gradient[(2, 0)])
+    }
+
+    #[test]
+    fn a_footprint_on_a_kink_takes_the_side_asked_for() {
+        let deck = BeamDeck::PAPER.build().unwrap();
+        let length = BeamDeck::PAPER.length;
+        let slope = PI / length;
+        let just_short = length * (1.0 - f64::EPSILON);
+        for x in [just_short, length, length * (1.0 + f64::EPSILON)] {
+            // Leaving at x = L heading +x: off the deck ahead, on it behind.
+            assert_eq!(vertical(&deck, x, 1.3, KinkSide::Ahead), (0.0, 0.0));
+            let (value, gradient) = vertical(&deck, x, 1.3, KinkSide::Behind);
+            assert!(value.abs() < 1e-13 && (gradient + slope).abs() < 1e-13 * slope);
+            // Entering there heading -x: the other way round.
+            assert_eq!(vertical(&deck, x, -1.3, KinkSide::Behind), (0.0, 0.0));
+            let (_, gradient) = vertical(&deck, x, -1.3, KinkSide::Ahead);
+            assert!((gradient + slope).abs() < 1e-13 * slope);
+        }
+        for x in [-1e-300, 0.0, 1e-16] {
+            assert_eq!(vertical(&deck, x, -1.3, KinkSide::Ahead), (0.0, 0.0));
+            let (_, gradient) = vertical(&deck, x, 1.3, KinkSide::Ahead);
+            assert!((gradient - slope).abs() < 1e-13 * slope);
+        }
+        // Off a kink, and inside a step, the shapes at the point itself.
+        let mut direct = [ModeSample::default(); 3];
+        for x in [0.01, 20.0, length - 1e-6] {
+            deck.shapes().evaluate(x, 0.3, &mut direct);
+            let at_point = (direct[0].value[2], direct[0].gradient[(2, 0)]);
+            for side in [KinkSide::Ahead, KinkSide::Behind, KinkSide::Either] {
+                assert_eq!(vertical(&deck, x, 1.3, side), at_point);
+            }
+        }
+        assert_eq!(
+            vertical(&deck, length * 1.1, 1.3, KinkSide::Either),
+            (0.0, 0.0)
+        );
     }
 }

@@ -29,7 +29,7 @@
 
 use crate::codec::{Reader, Writer};
 use crate::physics::coupled::{influence, Contact, ModeCoefficients};
-use crate::physics::deck::{ModalDeck, ModeSample};
+use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::frozen::FrozenLoad;
 use crate::physics::gait::Gait;
@@ -83,8 +83,17 @@ struct StepLoads<'a> {
 }
 
 impl Forcing for StepLoads<'_> {
+    /// A step starts and ends on its breaks: its first node takes the
+    /// shapes on the side of a kink its footprints head into, its last the
+    /// side they come from.
     fn prepare(&mut self, node: usize, t: f64) -> Result<(), SimError> {
-        self.loading.freeze(t, &mut self.nodes[node], self.scratch)
+        let side = match node {
+            0 => KinkSide::Ahead,
+            DEGREE => KinkSide::Behind,
+            _ => KinkSide::Either,
+        };
+        self.loading
+            .freeze(t, side, &mut self.nodes[node], self.scratch)
     }
 
     fn load(&mut self, node: usize, y: &[f64], u: &mut [f64]) -> Result<(), SimError> {
@@ -680,7 +689,9 @@ impl Engine {
             push_through: self.push_through,
         };
         let (eta, eta_dot) = instant.y.split_at(n);
-        loading.accelerations(instant.time, eta, eta_dot, eta_ddot, &mut scratch, report)
+        // The schedules have taken the events at the instant: the load after it.
+        let at = (instant.time, KinkSide::Ahead);
+        loading.accelerations(at, eta, eta_dot, eta_ddot, &mut scratch, report)
     }
 
     /// `eta''`, every walker's contact and every port's force at `instant`

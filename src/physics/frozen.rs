@@ -31,7 +31,7 @@
 //! off the deck adds nothing and is not evaluated.
 
 use crate::physics::coupled::{added_mass_coupling, convective_coefficients, ModeCoefficients};
-use crate::physics::deck::ModeSample;
+use crate::physics::deck::{KinkSide, ModeSample};
 use crate::physics::error::SimError;
 use crate::physics::gait::Reference;
 use crate::physics::loads::{Loading, Scratch};
@@ -42,6 +42,8 @@ use nalgebra::{Matrix3, Vector2, Vector3};
 #[derive(Clone, Debug, Default)]
 pub struct FrozenLoad {
     time: f64,
+    /// The limit taken at a kink crossing of a footprint at `time`.
+    side: KinkSide,
     kind: Kind,
     /// The load itself where it does not depend on the state.
     constant: Vec<f64>,
@@ -187,18 +189,20 @@ impl Loading<'_> {
     pub fn freeze(
         &self,
         t: f64,
+        side: KinkSide,
         frozen: &mut FrozenLoad,
         scratch: &mut Scratch,
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
         frozen.time = t;
+        frozen.side = side;
         frozen.constant.resize(n, 0.0);
         if !self.ports.is_empty() {
             frozen.kind = Kind::Whole;
             return Ok(());
         }
         if !self.one_walker_alone() {
-            return self.freeze_walkers(t, frozen, scratch);
+            return self.freeze_walkers(t, side, frozen, scratch);
         }
         let walker = &self.walkers[0];
         frozen.kind = Kind::Constant;
@@ -215,9 +219,9 @@ impl Loading<'_> {
             return Ok(());
         }
         frozen.kind = Kind::OneWalker;
-        let [x, y] = reference.footprint();
         let samples = scratch.samples();
-        self.deck.shapes().evaluate(x, y, samples);
+        let heading = reference.footprint_velocity()[0];
+        (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
         let coupling = added_mass_coupling(samples, &walker.rows, walker.mass);
         let inverse = (Matrix3::identity() + coupling)
             .try_inverse()
@@ -239,6 +243,7 @@ impl Loading<'_> {
     fn freeze_walkers(
         &self,
         t: f64,
+        side: KinkSide,
         frozen: &mut FrozenLoad,
         scratch: &mut Scratch,
     ) -> Result<(), SimError> {
@@ -259,9 +264,9 @@ impl Loading<'_> {
                 continue;
             }
             let c = carried.push(n);
-            let [x, y] = reference.footprint();
             let samples = scratch.samples();
-            self.deck.shapes().evaluate(x, y, samples);
+            let heading = reference.footprint_velocity()[0];
+            (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
             let modes = samples.iter().zip(self.coefficients).zip(&walker.rows);
             for (k, ((sample, mode), row)) in modes.enumerate() {
                 let coefficients = state_coefficients(&reference, sample, mode);
@@ -447,7 +452,7 @@ impl Loading<'_> {
                 }
             }
             Kind::Whole => {
-                self.accelerations(frozen.time, eta, eta_dot, u, scratch, None)?;
+                self.accelerations((frozen.time, frozen.side), eta, eta_dot, u, scratch, None)?;
                 for (k, mode) in self.coefficients.iter().enumerate() {
                     u[k] -= mode.restoring(eta[k], eta_dot[k]);
                 }

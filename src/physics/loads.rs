@@ -18,7 +18,7 @@ use crate::physics::coupled::{
     convective_acceleration, free_accelerations, influence, moving_force_accelerations,
     reference_acceleration, walking_accelerations, Contact, ModeCoefficients,
 };
-use crate::physics::deck::{ModalDeck, ModeSample};
+use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
 use crate::physics::error::SimError;
 use crate::physics::heading::{HeadedMotion, WalkerFrame};
 use crate::physics::ports::Ports;
@@ -201,10 +201,11 @@ impl Loading<'_> {
                 .any(|p| p.load.is_active() && p.load.mass != 0.0)
     }
 
-    /// `eta''` at `(t, eta, eta')`.
+    /// `eta''` at `(t, eta, eta')`, with the shapes at a footprint on a
+    /// kink taken on `side` of it.
     pub fn accelerations(
         &self,
-        t: f64,
+        (t, side): (f64, KinkSide),
         eta: &[f64],
         eta_dot: &[f64],
         eta_ddot: &mut [f64],
@@ -212,13 +213,13 @@ impl Loading<'_> {
         report: Option<Report<'_>>,
     ) -> Result<(), SimError> {
         if self.one_walker_alone() {
-            let contact = self.one_walker(t, eta, eta_dot, eta_ddot, scratch)?;
+            let contact = self.one_walker(t, side, eta, eta_dot, eta_ddot, scratch)?;
             if let Some(report) = report {
                 report.contacts[0] = contact;
             }
             return Ok(());
         }
-        self.dense(t, eta, eta_dot, eta_ddot, scratch, report)
+        self.dense((t, side), eta, eta_dot, eta_ddot, scratch, report)
     }
 
     /// Whether the 3x3 push-through form of eq. (14) applies: one walker,
@@ -234,6 +235,7 @@ impl Loading<'_> {
     fn one_walker(
         &self,
         t: f64,
+        side: KinkSide,
         eta: &[f64],
         eta_dot: &[f64],
         eta_ddot: &mut [f64],
@@ -257,8 +259,8 @@ impl Loading<'_> {
                 eta_ddot,
             ));
         }
-        let [x, y] = reference.footprint();
-        self.deck.shapes().evaluate(x, y, &mut scratch.samples);
+        let heading = reference.footprint_velocity()[0];
+        (self.deck).evaluate_moving(reference.footprint(), heading, side, &mut scratch.samples);
         walking_accelerations(
             self.coefficients,
             walker.mass,
@@ -276,7 +278,7 @@ impl Loading<'_> {
     /// The `n_m x n_m` system of every walker and port, solved densely.
     fn dense(
         &self,
-        t: f64,
+        (t, side): (f64, KinkSide),
         eta: &[f64],
         eta_dot: &[f64],
         eta_ddot: &mut [f64],
@@ -301,7 +303,6 @@ impl Loading<'_> {
             matrix[k * n + k] = 1.0;
         }
         let mut implicit = false;
-        let shapes = self.deck.shapes();
         for (j, walker) in self.walkers.iter().enumerate() {
             let Some(motion) = walker.loading_motion() else {
                 continue;
@@ -309,8 +310,8 @@ impl Loading<'_> {
             let reference = motion.reference(t);
             let at_footprint = &mut footprints[j * n..(j + 1) * n];
             let (force_free, carried) = if walker.interaction {
-                let [x, y] = reference.footprint();
-                shapes.evaluate(x, y, at_footprint);
+                let heading = reference.footprint_velocity()[0];
+                (self.deck).evaluate_moving(reference.footprint(), heading, side, at_footprint);
                 let f_r = reference_acceleration(&reference, at_footprint, eta, eta_dot);
                 reference_accelerations[j] = f_r;
                 (f_r, walker.mass)
@@ -341,7 +342,7 @@ impl Loading<'_> {
             let force = load.force_at(t - effective.force_time);
             if load.mass != 0.0 {
                 let (x, v, a) = load.footprint_at(tau);
-                shapes.evaluate(x[0], x[1], samples);
+                (self.deck).evaluate_moving([x[0], x[1]], v[0], side, samples);
                 let convective = convective_acceleration(samples, &v, &a, eta, eta_dot);
                 let inertia = force - convective * load.mass;
                 add_load(
@@ -386,8 +387,9 @@ impl Loading<'_> {
                     // Off the deck the walker is out of the solve, but its
                     // COM still rides on the deck under its footprint.
                     let reference = motion.reference(t);
-                    let [x, y] = reference.footprint();
-                    shapes.evaluate(x, y, at_footprint);
+                    let heading = reference.footprint_velocity()[0];
+                    let footprint = reference.footprint();
+                    (self.deck).evaluate_moving(footprint, heading, side, at_footprint);
                     reference_accelerations[j] =
                         reference_acceleration(&reference, at_footprint, eta, eta_dot);
                 }
