@@ -19,7 +19,10 @@
 //!   `cargo bench --bench scaling -- traffic`): 120 walkers of the three
 //!   paper gaits arriving at 2 per second over 60 s on 10 modes, each
 //!   starting 30 m before the deck and walking on past its far end, so that
-//!   most of the crowd is off the deck at any instant.
+//!   most of the crowd is off the deck at any instant; each case again
+//!   with `eta''` sampled every millisecond on the way, as the comfort
+//!   metrics of the crowd FMUs do (`Engine::advance_sampling`), where the
+//!   error column is the larger of the `eta` and the sampled `eta''` ones.
 //!
 //! `cargo bench --bench scaling -- modes` prints the first table only,
 //! `-- crowd` the walkers' table only; `case=1000x20` keeps the rows of
@@ -28,6 +31,7 @@
 //! profiling one case.
 
 use hsi_walker::deck_file::{DeckFile, SampleLayout};
+use hsi_walker::physics::engine::ModalSampler;
 use hsi_walker::physics::half_sines::half_sine_deck;
 use hsi_walker::physics::multi_deck::MultiWalkerDeck;
 use hsi_walker::physics::{BeamDeck, Gait, ModalDeck, SolverOptions, WalkerSetup};
@@ -42,6 +46,44 @@ struct Case {
     stations: Option<f64>,
     walkers: Vec<(Gait, f64, WalkerSetup)>,
     duration: f64,
+    /// Interval (s) at which `eta''` is sampled on the way, if it is.
+    sampling: Option<f64>,
+}
+
+/// Every sample of `eta''`, at `i interval` from `t = 0`.
+struct Samples {
+    interval: f64,
+    taken: Vec<Vec<f64>>,
+}
+
+impl ModalSampler for Samples {
+    fn next_time(&self) -> f64 {
+        self.taken.len() as f64 * self.interval
+    }
+
+    fn interval(&self) -> f64 {
+        self.interval
+    }
+
+    fn take(&mut self, eta_ddot: &[f64]) {
+        self.taken.push(eta_ddot.to_vec());
+    }
+}
+
+/// The largest deviation of `series` from `converged`, relative to the
+/// peak of each component.
+fn relative_error(series: &[Vec<f64>], converged: &[Vec<f64>]) -> f64 {
+    let components = converged.first().map_or(0, Vec::len);
+    let mut error = 0.0f64;
+    for mode in 0..components {
+        let peak = converged.iter().fold(0.0f64, |m, e| m.max(e[mode].abs()));
+        let worst = (series.iter().zip(converged))
+            .fold(0.0f64, |m, (a, b)| m.max((a[mode] - b[mode]).abs()));
+        if peak > 0.0 {
+            error = error.max(worst / peak);
+        }
+    }
+    error
 }
 
 fn deck(case: &Case) -> ModalDeck {
@@ -110,19 +152,41 @@ fn traffic(count: usize, rate: f64, interaction: bool) -> Vec<(Gait, f64, Walker
         .collect()
 }
 
-/// `eta` at every communication point, the wall time and the deck.
-fn run(case: &Case, tolerance: f64) -> (Vec<Vec<f64>>, f64, MultiWalkerDeck) {
+/// One run of a case.
+struct Run {
+    /// `eta` at every communication point.
+    series: Vec<Vec<f64>>,
+    /// `eta''` at every sampling instant, if sampled.
+    samples: Vec<Vec<f64>>,
+    wall: f64,
+    sim: MultiWalkerDeck,
+}
+
+fn run(case: &Case, tolerance: f64) -> Run {
     let mut sim =
         MultiWalkerDeck::with_walkers(deck(case), &case.walkers, 0, SolverOptions { tolerance })
             .unwrap();
     let count = (case.duration / STEP).round() as usize;
     let mut series = Vec::with_capacity(count);
+    let mut samples = case.sampling.map(|interval| Samples {
+        interval,
+        taken: Vec::with_capacity((case.duration / interval) as usize + 2),
+    });
     let start = Instant::now();
     for k in 1..=count {
-        sim.advance_to(k as f64 * STEP).unwrap();
+        let t = k as f64 * STEP;
+        match &mut samples {
+            Some(samples) => sim.engine_mut().advance_sampling(t, samples).unwrap(),
+            None => sim.advance_to(t).unwrap(),
+        }
         series.push(sim.engine().instant().y[..case.modes].to_vec());
     }
-    (series, start.elapsed().as_secs_f64(), sim)
+    Run {
+        series,
+        samples: samples.map_or_else(Vec::new, |s| s.taken),
+        wall: start.elapsed().as_secs_f64(),
+        sim,
+    }
 }
 
 /// The command line's filters (see the module documentation).
@@ -163,25 +227,22 @@ fn row(label: &str, case: &Case, fast: bool) {
     let mut best = f64::INFINITY;
     let mut last = None;
     for _ in 0..repetitions {
-        let (series, wall, sim) = run(case, SolverOptions::DEFAULT_TOLERANCE);
-        best = best.min(wall);
-        last = Some((series, sim));
+        let run = run(case, SolverOptions::DEFAULT_TOLERANCE);
+        best = best.min(run.wall);
+        last = Some(run);
     }
-    let (series, sim) = last.unwrap();
-    let converged = if fast {
-        series.clone()
+    let Run {
+        series,
+        samples,
+        sim,
+        ..
+    } = last.unwrap();
+    let error = if fast {
+        0.0
     } else {
-        run(case, 1e-12).0
+        let converged = run(case, 1e-12);
+        relative_error(&series, &converged.series).max(relative_error(&samples, &converged.samples))
     };
-    let mut error = 0.0f64;
-    for mode in 0..case.modes {
-        let peak = converged.iter().fold(0.0f64, |m, e| m.max(e[mode].abs()));
-        let worst = (series.iter().zip(&converged))
-            .fold(0.0f64, |m, (a, b)| m.max((a[mode] - b[mode]).abs()));
-        if peak > 0.0 {
-            error = error.max(worst / peak);
-        }
-    }
     let stats = sim.statistics();
     let nodes_per_second = stats.rhs_evaluations as f64 / case.duration;
     let walkers = case.walkers.len().max(1) as f64;
@@ -249,6 +310,7 @@ fn main() {
                 stations: None,
                 walkers: crowd(count, interaction),
                 duration,
+                sampling: None,
             };
             let label = format!(
                 "{count} x {modes} modes, {}",
@@ -277,6 +339,7 @@ fn modes_table(fast: bool) {
             stations,
             walkers: vec![walker],
             duration: 40.0,
+            sampling: None,
         };
         let label = match stations {
             None => format!("{modes} modes"),
@@ -288,14 +351,21 @@ fn modes_table(fast: bool) {
 
 fn traffic_table(fast: bool) {
     header("Poisson traffic: 120 walkers at 2/s from 30 m before the deck, 10 modes, 60 s");
-    for interaction in [true, false] {
-        let case = Case {
-            modes: 10,
-            stations: None,
-            walkers: traffic(120, 2.0, interaction),
-            duration: 60.0,
-        };
-        let label = format!("traffic, {}", if interaction { "on" } else { "off" });
-        row(&label, &case, fast);
+    for sampling in [None, Some(1e-3)] {
+        for interaction in [true, false] {
+            let case = Case {
+                modes: 10,
+                stations: None,
+                walkers: traffic(120, 2.0, interaction),
+                duration: 60.0,
+                sampling,
+            };
+            let switch = if interaction { "on" } else { "off" };
+            let label = match sampling {
+                None => format!("traffic, {switch}"),
+                Some(_) => format!("traffic, {switch}, eta'' 1 ms"),
+            };
+            row(&label, &case, fast);
+        }
     }
 }

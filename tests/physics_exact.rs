@@ -9,6 +9,26 @@ use common::*;
 use hsi_walker::physics::{BeamDeck, Gait, SolverOptions};
 use std::f64::consts::PI;
 
+/// Records `eta''` at every `i interval` ([`Engine::advance_sampling`]).
+///
+/// [`Engine::advance_sampling`]: hsi_walker::physics::engine::Engine::advance_sampling
+struct SampledAccelerations {
+    interval: f64,
+    samples: Vec<Vec<f64>>,
+}
+
+impl hsi_walker::physics::engine::ModalSampler for SampledAccelerations {
+    fn next_time(&self) -> f64 {
+        self.samples.len() as f64 * self.interval
+    }
+    fn interval(&self) -> f64 {
+        self.interval
+    }
+    fn take(&mut self, eta_ddot: &[f64]) {
+        self.samples.push(eta_ddot.to_vec());
+    }
+}
+
 /// Exact response of a damped oscillator `q'' + 2 zeta omega q' + omega^2 q = p`
 /// (constant `p`) after `h` seconds, from `(q, q')` (MODEL.md).
 fn oscillator_exact(q: f64, q_dot: f64, p: f64, omega: f64, zeta: f64, h: f64) -> (f64, f64) {
@@ -370,6 +390,43 @@ fn a_crowd_of_moving_forces_matches_the_exact_solution_between_its_foot_changes(
             );
             assert!(deviation < 1e-9, "mode {} {name}: {deviation:e}", mode + 1);
         }
+    }
+    // The samples of `eta''` the comfort metrics take carry the jumps'
+    // part of the state from instant to instant: they too match.
+    let interval = 7e-3;
+    let mut recorder = SampledAccelerations {
+        interval,
+        samples: Vec::new(),
+    };
+    let mut sampled = MultiWalkerDeck::with_walkers(
+        deck.build().unwrap(),
+        &walkers,
+        0,
+        SolverOptions { tolerance: 1e-12 },
+    )
+    .unwrap();
+    for k in 1..=(duration / dt) as usize {
+        let t = k as f64 * dt;
+        sampled
+            .engine_mut()
+            .advance_sampling(t, &mut recorder)
+            .unwrap();
+    }
+    let instants = (0..recorder.samples.len()).map(|i| i as f64 * interval);
+    let reference: Vec<_> = instants.map(exact).collect();
+    for mode in [0, 2] {
+        let simulated: Vec<f64> = recorder.samples.iter().map(|s| s[mode]).collect();
+        let exact: Vec<f64> = reference.iter().map(|r| r[mode][2]).collect();
+        let deviation = relative_deviation(&simulated, &exact);
+        eprintln!(
+            "crowd of moving forces, mode {}: sampled eta'' deviates by {deviation:.1e} of its peak",
+            mode + 1
+        );
+        assert!(
+            deviation < 1e-9,
+            "mode {} sampled eta'': {deviation:e}",
+            mode + 1
+        );
     }
     // Landing on every foot change would take a step per foot step at least.
     let mut default =

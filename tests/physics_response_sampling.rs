@@ -33,12 +33,24 @@ const INTERVAL: f64 = 1e-3;
 /// Twelve walkers of the three paper gaits on the paper's beam, interaction
 /// on, spread along it with their first steps spread over half a second.
 fn crowd() -> MultiWalkerDeck {
+    crowd_of(true)
+}
+
+/// [`crowd`] without the interaction: its foot changes are jumps inside
+/// the steps, whose part of the state the samples carry from instant to
+/// instant.
+fn moving_forces() -> MultiWalkerDeck {
+    crowd_of(false)
+}
+
+fn crowd_of(interaction: bool) -> MultiWalkerDeck {
     let length = BeamDeck::PAPER.length;
     let walkers: Vec<_> = (0..12)
         .map(|j| {
             let setup = WalkerSetup {
                 start_position: length * j as f64 / 12.0,
                 start_time: 0.5 * (j as f64 * 0.618_033_988_75).fract(),
+                interaction,
                 ..WalkerSetup::default()
             };
             (Gait::PAPER_GAITS[j % 3], 60.0 + 3.0 * j as f64, setup)
@@ -80,10 +92,6 @@ fn leaving() -> MultiWalkerDeck {
 }
 
 /// The samples up to `DURATION` with communication points every `step`.
-fn sampled(step: f64) -> Vec<Vec<f64>> {
-    sampled_from(crowd(), step)
-}
-
 fn sampled_from(mut deck: MultiWalkerDeck, step: f64) -> Vec<Vec<f64>> {
     let mut recorder = Recorder {
         interval: INTERVAL,
@@ -101,10 +109,16 @@ fn sampled_from(mut deck: MultiWalkerDeck, step: f64) -> Vec<Vec<f64>> {
 
 #[test]
 fn samples_do_not_depend_on_the_communication_grid() {
-    let one = sampled(DURATION);
+    for setup in [crowd, moving_forces] {
+        assert_samples_do_not_depend_on_the_communication_grid(setup);
+    }
+}
+
+fn assert_samples_do_not_depend_on_the_communication_grid(setup: fn() -> MultiWalkerDeck) {
+    let one = sampled_from(setup(), DURATION);
     assert_eq!(one.len(), (DURATION / INTERVAL).round() as usize + 1);
     for step in [1e-3, 0.01, 0.137, 1.0] {
-        let other = sampled(step);
+        let other = sampled_from(setup(), step);
         assert_eq!(other.len(), one.len(), "communication step {step} s");
         let first = (0..one.len()).find(|&i| other[i] != one[i]);
         assert!(
@@ -119,6 +133,7 @@ fn samples_do_not_depend_on_the_communication_grid() {
 #[test]
 fn samples_match_the_exact_accelerations_at_their_instants() {
     assert_samples_match_the_exact_accelerations(crowd, 1e-6);
+    assert_samples_match_the_exact_accelerations(moving_forces, 1e-6);
 }
 
 #[test]
@@ -155,5 +170,38 @@ fn assert_samples_match_the_exact_accelerations(setup: fn() -> MultiWalkerDeck, 
             k + 1
         );
         assert!(relative < allowed, "mode {}: {relative:e}", k + 1);
+    }
+}
+
+#[test]
+fn a_restored_deck_samples_on_bit_for_bit() {
+    for setup in [crowd, moving_forces] {
+        for saved_at in [1.2345, 2.7182, 3.1416] {
+            let mut deck = setup();
+            let mut recorder = Recorder {
+                interval: INTERVAL,
+                samples: Vec::new(),
+            };
+            deck.engine_mut()
+                .advance_sampling(saved_at, &mut recorder)
+                .unwrap();
+            let state = deck.state_bytes();
+            let taken = recorder.samples.len();
+            deck.engine_mut()
+                .advance_sampling(DURATION, &mut recorder)
+                .unwrap();
+            // Another deck, restored to the saved state with the samples then.
+            let mut restored = setup();
+            restored.read_state(&state).unwrap();
+            let mut again = Recorder {
+                interval: INTERVAL,
+                samples: recorder.samples[..taken].to_vec(),
+            };
+            restored
+                .engine_mut()
+                .advance_sampling(DURATION, &mut again)
+                .unwrap();
+            assert_eq!(again.samples, recorder.samples, "saved at {saved_at} s");
+        }
     }
 }

@@ -439,7 +439,7 @@ impl Engine {
         loop {
             while sampler.next_time() <= reach.min(self.stepper.node_time()) {
                 let t = sampler.next_time();
-                if !self.stepper.acceleration_at(t, &mut y, &mut eta_ddot) {
+                if !(self.stepper).acceleration_at(t, sampler.interval(), &mut y, &mut eta_ddot) {
                     let node = self.stepper.node_time();
                     if t != node {
                         return Err(SimError::SampleOutOfReach { time: t, node });

@@ -46,9 +46,11 @@ use crate::physics::error::SimError;
 use crate::physics::integrator::{Statistics, Taken};
 use crate::physics::modal_response::{EndResponse, Oscillator, WeightCache};
 use jumps::SwitchedLoad;
+use trail::JumpTrail;
 
 mod jumps;
 mod saved;
+mod trail;
 
 /// Degrees of the load's interpolant a step may take, lowest first: nested
 /// Chebyshev-Lobatto sets, node `i` of one being node `2 i` of the next.
@@ -184,6 +186,9 @@ pub struct Stepper {
     switched: Vec<SwitchedLoad>,
     switched_count: usize,
     switched_end: Vec<f64>,
+    /// The jumps' part of the state along the sampling grid of the last
+    /// step (derived from it: not saved).
+    trail: JumpTrail,
 }
 
 /// The error norm of component `j`'s tail at a degree: `(j, tail, degree)`.
@@ -233,6 +238,7 @@ impl Stepper {
             switched: Vec::new(),
             switched_count: 0,
             switched_end: vec![0.0; 2 * n],
+            trail: JumpTrail::default(),
         }
     }
 
@@ -388,6 +394,7 @@ impl Stepper {
                 time: self.node_time,
             });
         }
+        self.trail.forget();
         self.dense.start = self.node_time;
         self.dense.width = width;
         self.dense.level = level;
@@ -635,6 +642,12 @@ impl Stepper {
             y.copy_from_slice(&self.node);
             return;
         }
+        self.smooth_state_at(t, y);
+        self.add_jump_states(t, y);
+    }
+
+    /// [`Stepper::state_at`] inside the last step without its jumps.
+    fn smooth_state_at(&self, t: f64, y: &mut [f64]) {
         let (dim, n) = (y.len(), self.oscillators.len());
         let nodes = &self.levels[self.dense.level];
         let mut basis = [0.0; DEGREE + 1];
@@ -658,7 +671,6 @@ impl Stepper {
                 *value += l * s;
             }
         }
-        self.add_jump_states(t, y);
     }
 
     /// `y(t)` and `eta''(t)` for `t` in the last step from its dense output:
@@ -666,12 +678,29 @@ impl Stepper {
     /// interpolant of the step's node loads (the collocation's own
     /// approximation of the load, held to the tolerance by the error
     /// control) and `q` the free-vibration terms of eq. (12) at `y(t)`.
-    /// `false` (and nothing written) where no step covers `t`.
-    pub fn acceleration_at(&self, t: f64, y: &mut [f64], eta_ddot: &mut [f64]) -> bool {
+    /// `false` (and nothing written) where no step covers `t`. `t` is an
+    /// instant `i interval` of a grid from `t = 0` that a sampler walks
+    /// through in order: the jumps' part of the state is carried along it
+    /// ([`trail`]), which gives the same values as [`Stepper::state_at`]
+    /// to rounding at a fraction of the cost.
+    pub fn acceleration_at(
+        &mut self,
+        t: f64,
+        interval: f64,
+        y: &mut [f64],
+        eta_ddot: &mut [f64],
+    ) -> bool {
         if !(self.dense_valid && self.dense.start <= t && t <= self.node_time) {
             return false;
         }
-        self.state_at(t, y);
+        if t == self.node_time {
+            y.copy_from_slice(&self.node);
+        } else {
+            self.smooth_state_at(t, y);
+            if !self.dense.switched.is_empty() {
+                self.add_trailed_jump_states(t, interval, y);
+            }
+        }
         let nodes = &self.levels[self.dense.level];
         let mut basis = [0.0; DEGREE + 1];
         let basis = &mut basis[..nodes.theta.len()];

@@ -50,6 +50,7 @@ impl Stepper {
     /// modes; on error `self` is unchanged.
     pub fn read(&mut self, r: &mut Reader<'_>) -> Result<(), StateError> {
         let mut next = self.clone();
+        next.trail.forget();
         next.node_time = r.f64("node time")?;
         for proposal in &mut next.proposals {
             *proposal = r.f64("step size")?;
