@@ -59,7 +59,16 @@ impl Stepper {
             for (level, (nodes, &p)) in self.levels.iter().zip(&DEGREES).enumerate() {
                 let count = nodes.theta.len();
                 switched.loads.resize(count * n, 0.0);
-                for (m, &theta) in nodes.theta.iter().enumerate() {
+                // The nodes of the degree below are every other one of this
+                // degree's, at the same instants: move their loads there.
+                if level > 0 {
+                    for i in (1..=count / 2).rev() {
+                        switched.loads.copy_within(i * n..(i + 1) * n, 2 * i * n);
+                    }
+                }
+                let (first, stride) = if level == 0 { (0, 1) } else { (1, 2) };
+                let fresh = nodes.theta.iter().enumerate().skip(first);
+                for (m, &theta) in fresh.step_by(stride) {
                     let t = if m + 1 == count {
                         end
                     } else {
