@@ -176,7 +176,7 @@ fn assert_samples_match_the_exact_accelerations(setup: fn() -> MultiWalkerDeck, 
 #[test]
 fn a_restored_deck_samples_on_bit_for_bit() {
     for setup in [crowd, moving_forces] {
-        for saved_at in [1.2345, 2.7182, 3.1416] {
+        for saved_at in [1.2345, 2.6789, 3.1234] {
             let mut deck = setup();
             let mut recorder = Recorder {
                 interval: INTERVAL,
