@@ -9,26 +9,6 @@ use common::*;
 use hsi_walker::physics::{BeamDeck, Gait, SolverOptions};
 use std::f64::consts::PI;
 
-/// Records `eta''` at every `i interval` ([`Engine::advance_sampling`]).
-///
-/// [`Engine::advance_sampling`]: hsi_walker::physics::engine::Engine::advance_sampling
-struct SampledAccelerations {
-    interval: f64,
-    samples: Vec<Vec<f64>>,
-}
-
-impl hsi_walker::physics::engine::ModalSampler for SampledAccelerations {
-    fn next_time(&self) -> f64 {
-        self.samples.len() as f64 * self.interval
-    }
-    fn interval(&self) -> f64 {
-        self.interval
-    }
-    fn take(&mut self, eta_ddot: &[f64]) {
-        self.samples.push(eta_ddot.to_vec());
-    }
-}
-
 /// Exact response of a damped oscillator `q'' + 2 zeta omega q' + omega^2 q = p`
 /// (constant `p`) after `h` seconds, from `(q, q')` (MODEL.md).
 fn oscillator_exact(q: f64, q_dot: f64, p: f64, omega: f64, zeta: f64, h: f64) -> (f64, f64) {
@@ -394,10 +374,7 @@ fn a_crowd_of_moving_forces_matches_the_exact_solution_between_its_foot_changes(
     // The samples of `eta''` the comfort metrics take carry the jumps'
     // part of the state from instant to instant: they too match.
     let interval = 7e-3;
-    let mut recorder = SampledAccelerations {
-        interval,
-        samples: Vec::new(),
-    };
+    let mut recorder = Recorder::new(interval);
     let mut sampled = MultiWalkerDeck::with_walkers(
         deck.build().unwrap(),
         &walkers,

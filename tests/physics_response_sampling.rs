@@ -5,27 +5,11 @@
 //! coupled equations at the same instants, also where a footprint leaves
 //! the deck and the load jumps.
 
-use hsi_walker::physics::engine::ModalSampler;
+mod common;
+
+use common::Recorder;
 use hsi_walker::physics::multi_deck::MultiWalkerDeck;
 use hsi_walker::physics::{BeamDeck, Direction, Gait, SolverOptions, WalkerSetup};
-
-/// Records `eta''` every `interval` seconds.
-struct Recorder {
-    interval: f64,
-    samples: Vec<Vec<f64>>,
-}
-
-impl ModalSampler for Recorder {
-    fn next_time(&self) -> f64 {
-        self.samples.len() as f64 * self.interval
-    }
-    fn interval(&self) -> f64 {
-        self.interval
-    }
-    fn take(&mut self, eta_ddot: &[f64]) {
-        self.samples.push(eta_ddot.to_vec());
-    }
-}
 
 const DURATION: f64 = 4.0;
 const INTERVAL: f64 = 1e-3;
@@ -93,10 +77,7 @@ fn leaving() -> MultiWalkerDeck {
 
 /// The samples up to `DURATION` with communication points every `step`.
 fn sampled_from(mut deck: MultiWalkerDeck, step: f64) -> Vec<Vec<f64>> {
-    let mut recorder = Recorder {
-        interval: INTERVAL,
-        samples: Vec::new(),
-    };
+    let mut recorder = Recorder::new(INTERVAL);
     let count = (DURATION / step - 1e-9).ceil() as usize;
     for k in 1..=count {
         let t = (k as f64 * step).min(DURATION);
@@ -178,10 +159,7 @@ fn a_restored_deck_samples_on_bit_for_bit() {
     for setup in [crowd, moving_forces] {
         for saved_at in [1.2345, 2.6789, 3.1234] {
             let mut deck = setup();
-            let mut recorder = Recorder {
-                interval: INTERVAL,
-                samples: Vec::new(),
-            };
+            let mut recorder = Recorder::new(INTERVAL);
             deck.engine_mut()
                 .advance_sampling(saved_at, &mut recorder)
                 .unwrap();

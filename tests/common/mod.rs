@@ -1,7 +1,36 @@
 //! Helpers shared by the physics tests.
 #![allow(dead_code)]
 
+use hsi_walker::physics::engine::ModalSampler;
 use hsi_walker::physics::{BeamDeck, Gait, Outputs, Simulation, SolverOptions, WalkerSetup};
+
+/// Records `eta''` at every `i interval` from `t = 0`, as the engine's
+/// sampling hands it over (`Engine::advance_sampling`).
+pub struct Recorder {
+    pub interval: f64,
+    pub samples: Vec<Vec<f64>>,
+}
+
+impl Recorder {
+    pub fn new(interval: f64) -> Self {
+        Self {
+            interval,
+            samples: Vec::new(),
+        }
+    }
+}
+
+impl ModalSampler for Recorder {
+    fn next_time(&self) -> f64 {
+        self.samples.len() as f64 * self.interval
+    }
+    fn interval(&self) -> f64 {
+        self.interval
+    }
+    fn take(&mut self, eta_ddot: &[f64]) {
+        self.samples.push(eta_ddot.to_vec());
+    }
+}
 
 /// The paper's beam with a walker of `mass` and `gait`.
 pub fn paper_simulation(gait: Gait, mass: f64, tolerance: f64, interaction: bool) -> Simulation {
