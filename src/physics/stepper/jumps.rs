@@ -103,34 +103,50 @@ impl Stepper {
 
     /// Adds to `y` the responses at `t` of the last step's jumps before it.
     pub(super) fn add_jump_states(&self, t: f64, y: &mut [f64]) {
-        let (mut response, mut restricted) = (Vec::new(), Vec::new());
+        let (mut response, mut restricted) = (vec![0.0; y.len()], Vec::new());
         for switched in self.dense.switched.iter().filter(|s| s.time < t) {
-            let series = &self.end_responses[switched.level];
-            response.resize(y.len(), 0.0);
-            let elapsed = (t - switched.time).min(switched.width);
-            let interval = (switched.width, &switched.loads[..]);
-            let (work, out) = (&mut restricted, &mut response);
-            series.response_at(&self.oscillators, interval, elapsed, work, out);
-            for (value, jump) in y.iter_mut().zip(&response) {
-                *value += jump;
-            }
+            self.add_jump_response(switched, t, (&mut restricted, &mut response), y);
+        }
+    }
+
+    /// Adds to `y` the response of `switched` at `t` (at or after its
+    /// instant), from rest there; `work` is work space.
+    pub(super) fn add_jump_response(
+        &self,
+        switched: &SwitchedLoad,
+        t: f64,
+        work: (&mut Vec<f64>, &mut [f64]),
+        y: &mut [f64],
+    ) {
+        let (restricted, response) = work;
+        let series = &self.end_responses[switched.level];
+        let elapsed = (t - switched.time).min(switched.width);
+        let interval = (switched.width, &switched.loads[..]);
+        series.response_at(&self.oscillators, interval, elapsed, restricted, response);
+        for (value, jump) in y.iter_mut().zip(response.iter()) {
+            *value += jump;
         }
     }
 
     /// Adds to `eta_ddot` the changes of the load at `t` of the last
     /// step's jumps at or before it.
     pub(super) fn add_jump_loads(&self, t: f64, eta_ddot: &mut [f64]) {
-        let n = eta_ddot.len();
-        let mut basis = [0.0; DEGREE + 1];
         for switched in self.dense.switched.iter().filter(|s| s.time <= t) {
-            let theta = ((t - switched.time) / switched.width).min(1.0);
-            let nodes = &self.levels[switched.level];
-            let basis = &mut basis[..nodes.theta.len()];
-            nodes.basis_at(theta, basis);
-            for (l, loads) in basis.iter().zip(switched.loads.chunks_exact(n)) {
-                for (a, u) in eta_ddot.iter_mut().zip(loads) {
-                    *a += l * u;
-                }
+            self.add_jump_load(switched, t, eta_ddot);
+        }
+    }
+
+    /// Adds to `u` the change of the load of `switched` at `t` (at or after
+    /// its instant; held at its end value past it).
+    pub(super) fn add_jump_load(&self, switched: &SwitchedLoad, t: f64, u: &mut [f64]) {
+        let n = u.len();
+        let mut basis = [0.0; DEGREE + 1];
+        let nodes = &self.levels[switched.level];
+        let basis = &mut basis[..nodes.theta.len()];
+        nodes.basis_at(((t - switched.time) / switched.width).min(1.0), basis);
+        for (l, loads) in basis.iter().zip(switched.loads.chunks_exact(n)) {
+            for (value, load) in u.iter_mut().zip(loads) {
+                *value += l * load;
             }
         }
     }

@@ -15,8 +15,7 @@
 //! from `t = 0`), so the values depend only on the step and the grid, also
 //! after a restore.
 
-use super::{Stepper, DEGREE};
-use crate::physics::modal_response::{EndResponse, Oscillator};
+use super::Stepper;
 
 /// The jumps' part of the state at the last grid instant reached in the
 /// dense step it was carried for.
@@ -89,49 +88,32 @@ impl Stepper {
         }
         let under_way = || self.dense.switched.iter().filter(|s| s.time <= a);
         if let Some(level) = under_way().map(|s| s.level).max() {
-            let series = &self.end_responses[level];
             let nodes = &self.levels[level];
+            let count = nodes.theta.len();
             trail.loads.clear();
-            trail.loads.resize(nodes.theta.len() * n, 0.0);
-            let mut basis = [0.0; DEGREE + 1];
-            for switched in under_way() {
-                let own = &self.levels[switched.level];
-                let basis = &mut basis[..own.theta.len()];
-                for (m, &theta) in nodes.theta.iter().enumerate() {
-                    let s = if m + 1 == nodes.theta.len() {
-                        next
-                    } else {
-                        a + theta * width
-                    };
-                    own.basis_at(((s - switched.time) / switched.width).min(1.0), basis);
-                    let value = &mut trail.loads[m * n..(m + 1) * n];
-                    for (l, load) in basis.iter().zip(switched.loads.chunks_exact(n)) {
-                        for (v, u) in value.iter_mut().zip(load) {
-                            *v += l * u;
-                        }
-                    }
+            trail.loads.resize(count * n, 0.0);
+            for (m, value) in trail.loads.chunks_exact_mut(n).enumerate() {
+                let s = if m + 1 == count {
+                    next
+                } else {
+                    a + nodes.theta[m] * width
+                };
+                for switched in under_way() {
+                    self.add_jump_load(switched, s, value);
                 }
             }
             trail.response.resize(2 * n, 0.0);
+            let series = &self.end_responses[level];
             series.response(&self.oscillators, width, &trail.loads, &mut trail.response);
-            add(state, &trail.response);
+            for (total, part) in state.iter_mut().zip(&trail.response) {
+                *total += part;
+            }
         }
+        trail.response.resize(2 * n, 0.0);
         for switched in (self.dense.switched.iter()).filter(|s| a < s.time && s.time < next) {
-            let series: &EndResponse = &self.end_responses[switched.level];
-            let oscillators: &[Oscillator] = &self.oscillators;
-            let interval = (switched.width, &switched.loads[..]);
-            let elapsed = next - switched.time;
-            trail.response.resize(2 * n, 0.0);
-            let (work, out) = (&mut trail.restricted, &mut trail.response);
-            series.response_at(oscillators, interval, elapsed, work, out);
-            add(state, &trail.response);
+            let work = (&mut trail.restricted, &mut trail.response[..]);
+            self.add_jump_response(switched, next, work, state);
         }
         trail.time = next;
-    }
-}
-
-fn add(total: &mut [f64], part: &[f64]) {
-    for (t, p) in total.iter_mut().zip(part) {
-        *t += p;
     }
 }
