@@ -65,11 +65,15 @@ const JUMP_REACH: f64 = 0.5;
 /// depend on the state, inside a step whose load does not either: the load
 /// jumps by its share after the change less its share before, and the
 /// stepper integrates that from the change on instead of stopping there.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug)]
 struct Jump {
     time: f64,
-    before: ActiveWalker,
-    after: ActiveWalker,
+    walker: usize,
+    /// The walker's share before: one of its shares ahead, or (`None`) the
+    /// share of the step under way.
+    before: Option<usize>,
+    /// The walker's share after: one of its shares ahead.
+    after: usize,
 }
 
 /// The load `u = eta'' - q` of the stepper at its nodes, from the
@@ -80,6 +84,7 @@ struct StepLoads<'a> {
     nodes: &'a mut [FrozenLoad],
     jumps: &'a [Jump],
     jump_times: &'a [f64],
+    shares_ahead: &'a [Vec<ActiveWalker>],
 }
 
 impl Forcing for StepLoads<'_> {
@@ -111,9 +116,16 @@ impl Forcing for StepLoads<'_> {
     }
 
     fn jump_load(&mut self, jump: usize, t: f64, u: &mut [f64]) -> Result<(), SimError> {
-        let Jump { before, after, .. } = &self.jumps[jump];
+        let Jump {
+            walker,
+            before,
+            after,
+            ..
+        } = self.jumps[jump];
+        let ahead = &self.shares_ahead[walker];
+        let before = before.map_or(&self.loading.walkers[walker], |i| &ahead[i]);
         u.fill(0.0);
-        after.add_free_load(t, 1.0, u);
+        ahead[after].add_free_load(t, 1.0, u);
         before.add_free_load(t, -1.0, u);
         Ok(())
     }
@@ -203,6 +215,11 @@ pub struct Engine {
     /// The jumps the step under way may meet, by time.
     jumps: Vec<Jump>,
     jump_times: Vec<f64>,
+    /// Each walker's shares after the changes of its load that `jumps`
+    /// holds, in order: kept from step to step while they stay ahead, so
+    /// that each is made once (a share depends only on its schedule and
+    /// mass, so keeping it changes no result).
+    shares_ahead: Vec<Vec<ActiveWalker>>,
 }
 
 impl Engine {
@@ -248,6 +265,7 @@ impl Engine {
             frozen: vec![FrozenLoad::default(); DEGREE + 1],
             jumps: Vec::new(),
             jump_times: Vec::new(),
+            shares_ahead: vec![Vec::new(); walkers.len()],
             walkers,
             ports: Ports::new(ports, n),
             time: 0.0,
@@ -551,13 +569,15 @@ impl Engine {
         self.jump_times.clear();
         let horizon = self.stepper.node_time() + self.stepper.max_step();
         for j in 0..self.walkers.len() {
+            let kept = std::mem::take(&mut self.shares_ahead[j]);
             if !self.moves_freely(j) {
                 continue;
             }
+            let mut kept = kept.into_iter().peekable();
             let on_deck = &self.walkers[j];
             let frame = &self.frames[j];
+            let ahead = &mut self.shares_ahead[j];
             let mut schedule = on_deck.walker;
-            let mut before: Option<ActiveWalker> = None;
             while schedule.next_event_time() < horizon {
                 let time = schedule.next_event_time();
                 let changes = event_is_break(frame, &self.deck, &schedule);
@@ -565,21 +585,26 @@ impl Engine {
                 if !changes {
                     continue;
                 }
-                let samples = self.scratch.samples();
-                let after = on_deck.active(
-                    &schedule,
-                    frame.clone(),
-                    &self.deck,
-                    &self.coefficients,
-                    samples,
-                );
-                let before = before
-                    .replace(after.clone())
-                    .unwrap_or_else(|| self.active[j].clone());
+                // The share kept from the last step, if it made this one.
+                while kept
+                    .next_if(|share| !share.made_for(&schedule, on_deck.mass))
+                    .is_some()
+                {}
+                let after = kept.next().unwrap_or_else(|| {
+                    on_deck.active(
+                        &schedule,
+                        frame.clone(),
+                        &self.deck,
+                        &self.coefficients,
+                        self.scratch.samples(),
+                    )
+                });
+                ahead.push(after);
                 self.jumps.push(Jump {
                     time,
-                    before,
-                    after,
+                    walker: j,
+                    before: (ahead.len() > 1).then(|| ahead.len() - 2),
+                    after: ahead.len() - 1,
                 });
             }
         }
@@ -636,6 +661,7 @@ impl Engine {
             nodes: &mut self.frozen,
             jumps: &self.jumps,
             jump_times: &self.jump_times,
+            shares_ahead: &self.shares_ahead,
         };
         let taken = self.stepper.step(&mut forcing, limit)?;
         if taken.landed && limit == next_break {

@@ -84,7 +84,7 @@ impl ActiveWalker {
         coefficients: &[ModeCoefficients],
         at_foot: &mut [ModeSample],
     ) {
-        if self.schedule == Some(*walker) && self.mass.to_bits() == mass.to_bits() {
+        if self.made_for(walker, mass) {
             return;
         }
         self.schedule = Some(*walker);
@@ -102,6 +102,12 @@ impl ActiveWalker {
             }
             self.motion = Some(self.frame.motion(&step));
         }
+    }
+
+    /// Whether this is the share [`ActiveWalker::update`] would make for
+    /// `walker` with `mass` (the same walker, deck and frame assumed).
+    pub fn made_for(&self, walker: &Walker, mass: f64) -> bool {
+        self.schedule == Some(*walker) && self.mass.to_bits() == mass.to_bits()
     }
 
     /// The reference motion while the walker loads the deck.
