@@ -86,14 +86,16 @@ struct Components {
 }
 
 impl Carried {
-    /// Room for one more entry on `n` modes; its index.
+    /// Room for one more entry on `n` modes; its index. The arrays only
+    /// grow: [`Carried::set`] writes every value of an entry, and nothing
+    /// reads past the first `count` entries.
     fn push(&mut self, n: usize) -> usize {
         let c = self.count;
         self.count += 1;
-        self.shapes.resize(3 * n * self.count, 0.0);
-        self.coefficients.resize(6 * n * self.count, 0.0);
-        self.pushed.resize(3 * n * self.count, 0.0);
-        self.components.resize(self.count, Components::default());
+        grow(&mut self.shapes, 3 * n * self.count, 0.0);
+        grow(&mut self.coefficients, 6 * n * self.count, 0.0);
+        grow(&mut self.pushed, 3 * n * self.count, 0.0);
+        grow(&mut self.components, self.count, Components::default());
         c
     }
 
@@ -459,6 +461,13 @@ impl Loading<'_> {
             }
         }
         Ok(())
+    }
+}
+
+/// Lengthens `values` to `len` with `fill` if it is shorter.
+fn grow<T: Clone>(values: &mut Vec<T>, len: usize, fill: T) {
+    if values.len() < len {
+        values.resize(len, fill);
     }
 }
 
