@@ -121,9 +121,13 @@ fn a_hundred_walkers_without_interaction_are_the_sum_of_their_single_runs() {
 
 #[test]
 fn the_solver_is_chosen_by_its_flop_count() {
-    // One walker on the paper's three modes: the 3 x 3 system is no cheaper.
-    assert_eq!(Solver::cheaper(1, 3), Solver::Dense);
-    assert_eq!(Solver::cheaper(4, 30), Solver::Woodbury);
+    // Three columns of U on the paper's three modes (one walker whose
+    // force has three components there): the 3 x 3 system is no cheaper.
+    assert_eq!(Solver::cheaper(3, 3), Solver::Dense);
+    assert_eq!(Solver::cheaper(12, 30), Solver::Woodbury);
+    assert_eq!(Solver::cheaper(300, 10), Solver::Dense);
+    // Vertical modes alone give one column per walker.
+    assert_eq!(Solver::cheaper(20, 30), Solver::Woodbury);
     assert_eq!(Solver::cheaper(100, 10), Solver::Dense);
 }
 

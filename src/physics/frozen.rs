@@ -22,11 +22,13 @@
 //! `u = (I + U V^T)^-1 [r_0 - sum_c m_c B_c w_c]`,
 //! `r_0 = sum_j m_j B_j (g - x_r,j'')`, `w_c = sum_k (c_ck eta_k + d_ck eta_k')`
 //!
-//! solved either by LU factors of the `n_m x n_m` matrix or, by the
-//! Woodbury identity, of the `3 N x 3 N` matrix `I + V^T U`:
-//! `(I + U V^T)^-1 z = z - U (I + V^T U)^-1 V^T z`. Each node takes the
-//! cheaper by its flop count (see [`Solver::cheaper`]): Woodbury while
-//! `3 N` is well below `n_m`, the dense factors beyond. Loadings with
+//! `U` and `V` keep only the columns in which `m_c B_c` is not zero (in
+//! vertical modes alone, one per entry instead of three): `S` of them, at
+//! most `3 N`. The system is solved either by LU factors of the
+//! `n_m x n_m` matrix or, by the Woodbury identity, of the `S x S` matrix
+//! `I + V^T U`: `(I + U V^T)^-1 z = z - U (I + V^T U)^-1 V^T z`. Each node
+//! takes the cheaper by its flop count (see [`Solver::cheaper`]): Woodbury
+//! while `S` is well below `n_m`, the dense factors beyond. Loadings with
 //! ports are evaluated whole at each pass. A walker whose stance foot is
 //! off the deck adds nothing and is not evaluated.
 
@@ -52,8 +54,8 @@ pub struct FrozenLoad {
     com_from_eta: Vec<Vector3<f64>>,
     com_from_rate: Vec<Vector3<f64>>,
     /// Many walkers: the walkers carried (interaction on) and the people
-    /// standing, one entry each, laid out entry by entry and within an
-    /// entry component by component over the modes (see [`Carried`]).
+    /// standing, one entry each, as the columns of `U` and `V` they add
+    /// (see [`Carried`]).
     carried: Carried,
     solver: Solver,
     /// The factors of `I + U V^T` (dense) or `I + V^T U` (Woodbury).
@@ -61,73 +63,91 @@ pub struct FrozenLoad {
 }
 
 /// The walkers and standing people whose mass the deck carries, at one
-/// node: for entry `c`, component `i` and mode `k`, `phi_k(x_s)` at
-/// `shapes[(3 c + i) n + k]`, `c_k` and `d_k` of the module documentation
-/// at `coefficients[(6 c + i) n + k]` and `[(6 c + 3 + i) n + k]`, and the
-/// column of `U`, `m_c B_c`, at `pushed[(3 c + i) n + k]`: each loop over
-/// the modes runs over contiguous values. `components[c]`: the components
-/// in which entry `c`'s column of `U` is not zero throughout (in the
-/// vertical, lateral and torsional modes of a beam, the forward one is),
-/// the only ones its sums need.
+/// node, as the columns of `U` and `V` they add: an entry adds one column
+/// per component (`x`, `y`, `z`) in which its column of `U`, `m_c B_c`,
+/// is not zero throughout, and only those (in the vertical, lateral and
+/// torsional modes of a beam the forward one is; in vertical modes alone
+/// only `z` is left). For column `j` and mode `k`: `phi_k(x_s)` at
+/// `shapes[j n + k]`, `m_c B_c` at `pushed[j n + k]`, and `c_k` and `d_k`
+/// of the module documentation at `coefficients[2 j n + k]` and
+/// `[(2 j + 1) n + k]`, so that each loop over the modes runs over
+/// contiguous values. `entries[c]`: entry `c`'s first column and count.
 #[derive(Clone, Debug, Default)]
 struct Carried {
     count: usize,
+    columns: usize,
     shapes: Vec<f64>,
     coefficients: Vec<f64>,
     pushed: Vec<f64>,
-    components: Vec<Components>,
+    entries: Vec<Entry>,
 }
 
-/// Up to three component indices, the first `len` of `index` in use.
+/// An entry's columns: `first..first + len`.
 #[derive(Clone, Copy, Debug, Default)]
-struct Components {
+struct Entry {
+    first: usize,
     len: usize,
-    index: [usize; 3],
 }
 
 impl Carried {
-    /// Room for one more entry on `n` modes; its index. The arrays only
-    /// grow: [`Carried::set`] writes every value of an entry, and nothing
-    /// reads past the first `count` entries.
-    fn push(&mut self, n: usize) -> usize {
-        let c = self.count;
-        self.count += 1;
-        grow(&mut self.shapes, 3 * n * self.count, 0.0);
-        grow(&mut self.coefficients, 6 * n * self.count, 0.0);
-        grow(&mut self.pushed, 3 * n * self.count, 0.0);
-        grow(&mut self.components, self.count, Components::default());
-        c
+    /// Starts the node afresh with no entries. The arrays only grow: every
+    /// value of a column is written before it is read.
+    fn clear(&mut self) {
+        self.count = 0;
+        self.columns = 0;
     }
 
-    /// Finds entry `c`'s components once its columns of `U` are set.
-    fn find_components(&mut self, n: usize, c: usize) {
-        let mut found = Components::default();
+    /// One more entry on `n` modes whose column of `U` is `pushed(k)` for
+    /// mode `k`: the columns it adds, each with its component. The caller
+    /// fills their shapes and coefficients.
+    fn push(&mut self, n: usize, pushed: impl Fn(usize) -> Vector3<f64>) -> Columns {
+        let mut used = Columns::default();
         for i in 0..3 {
-            let column = &self.pushed[(3 * c + i) * n..(3 * c + i + 1) * n];
-            if column.iter().any(|&value| value != 0.0) {
-                found.index[found.len] = i;
-                found.len += 1;
+            if (0..n).any(|k| pushed(k)[i] != 0.0) {
+                used.component[used.len] = i;
+                used.len += 1;
             }
         }
-        self.components[c] = found;
+        used.first = self.columns;
+        self.columns += used.len;
+        grow(&mut self.shapes, self.columns * n, 0.0);
+        grow(&mut self.coefficients, 2 * self.columns * n, 0.0);
+        grow(&mut self.pushed, self.columns * n, 0.0);
+        grow(&mut self.entries, self.count + 1, Entry::default());
+        self.entries[self.count] = Entry {
+            first: used.first,
+            len: used.len,
+        };
+        self.count += 1;
+        for (j, &i) in used.components().iter().enumerate() {
+            let column = &mut self.pushed[(used.first + j) * n..][..n];
+            for (k, value) in column.iter_mut().enumerate() {
+                *value = pushed(k)[i];
+            }
+        }
+        used
     }
 
-    /// Entry `c`'s shapes, coefficients and column of `U` for mode `k`.
-    fn set(
-        &mut self,
-        n: usize,
-        c: usize,
-        k: usize,
-        shape: &Vector3<f64>,
-        (from_eta, from_rate): (Vector3<f64>, Vector3<f64>),
-        pushed: Vector3<f64>,
-    ) {
-        for i in 0..3 {
-            self.shapes[(3 * c + i) * n + k] = shape[i];
-            self.coefficients[(6 * c + i) * n + k] = from_eta[i];
-            self.coefficients[(6 * c + 3 + i) * n + k] = from_rate[i];
-            self.pushed[(3 * c + i) * n + k] = pushed[i];
-        }
+    /// Column `j`'s shape value, `c_k` and `d_k` for mode `k`.
+    fn set(&mut self, n: usize, j: usize, k: usize, shape: f64, (of_eta, of_rate): (f64, f64)) {
+        self.shapes[j * n + k] = shape;
+        self.coefficients[2 * j * n + k] = of_eta;
+        self.coefficients[(2 * j + 1) * n + k] = of_rate;
+    }
+}
+
+/// The columns an entry adds ([`Carried::push`]): `first..first + len`,
+/// column `first + j` for component `component[j]`.
+#[derive(Clone, Copy, Debug, Default)]
+struct Columns {
+    first: usize,
+    len: usize,
+    component: [usize; 3],
+}
+
+impl Columns {
+    fn components(&self) -> &[usize] {
+        &self.component[..self.len]
     }
 }
 
@@ -153,14 +173,15 @@ pub enum Solver {
 const TYPICAL_PASSES: usize = 5;
 
 impl Solver {
-    /// The cheaper for `carried` walkers on `modes` modes, counting the
+    /// The cheaper for `columns` columns of `U` (up to three per walker
+    /// carried or person standing) on `modes` modes, counting the
     /// multiply-adds of forming and factoring once and solving
-    /// `TYPICAL_PASSES` times: dense `3 N n^2 + n^3 / 3 + p n^2`,
-    /// Woodbury `9 N^2 n + 9 N^3 + p (6 N n + 9 N^2)`.
-    pub fn cheaper(carried: usize, modes: usize) -> Solver {
-        let (c, n, p) = (carried as f64, modes as f64, TYPICAL_PASSES as f64);
-        let dense = 3.0 * c * n * n + n * n * n / 3.0 + p * n * n;
-        let woodbury = 9.0 * c * c * n + 9.0 * c * c * c + p * (6.0 * c * n + 9.0 * c * c);
+    /// `TYPICAL_PASSES` times: dense `S n^2 + n^3 / 3 + p n^2`, Woodbury
+    /// `S^2 n + S^3 + p (2 S n + S^2)`.
+    pub fn cheaper(columns: usize, modes: usize) -> Solver {
+        let (s, n, p) = (columns as f64, modes as f64, TYPICAL_PASSES as f64);
+        let dense = s * n * n + n * n * n / 3.0 + p * n * n;
+        let woodbury = s * s * n + s * s * s + p * (2.0 * s * n + s * s);
         if woodbury < dense {
             Solver::Woodbury
         } else {
@@ -183,6 +204,23 @@ fn state_coefficients(
     (
         of_eta - sample.value * mode.omega_squared,
         of_rate - sample.value * mode.two_zeta_omega,
+    )
+}
+
+/// Component `i` of [`state_coefficients`], alone.
+fn component_coefficients(
+    reference: &Reference,
+    sample: &ModeSample,
+    mode: &ModeCoefficients,
+    i: usize,
+) -> (f64, f64) {
+    let v = Vector2::from(reference.footprint_velocity());
+    let a = Vector2::from(reference.footprint_acceleration());
+    let gradient = sample.gradient.row(i);
+    let curvature = v.dot(&(sample.hessian[i] * v));
+    (
+        curvature + gradient.dot(&a.transpose()) - sample.value[i] * mode.omega_squared,
+        gradient.dot(&v.transpose()) * 2.0 - sample.value[i] * mode.two_zeta_omega,
     )
 }
 
@@ -252,7 +290,7 @@ impl Loading<'_> {
         let n = self.coefficients.len();
         frozen.constant.fill(0.0);
         let carried = &mut frozen.carried;
-        carried.count = 0;
+        carried.clear();
         for walker in self.walkers {
             let Some(motion) = walker.loading_motion() else {
                 continue;
@@ -265,31 +303,31 @@ impl Loading<'_> {
             if !(walker.interaction && walker.mass != 0.0) {
                 continue;
             }
-            let c = carried.push(n);
+            let columns = carried.push(n, |k| walker.rows[k] * walker.mass);
             let samples = scratch.samples();
             let heading = reference.footprint_velocity()[0];
             (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
-            let modes = samples.iter().zip(self.coefficients).zip(&walker.rows);
-            for (k, ((sample, mode), row)) in modes.enumerate() {
-                let coefficients = state_coefficients(&reference, sample, mode);
-                carried.set(n, c, k, &sample.value, coefficients, row * walker.mass);
+            for (j, &i) in columns.components().iter().enumerate() {
+                let modes = samples.iter().zip(self.coefficients).enumerate();
+                for (k, (sample, mode)) in modes {
+                    let coefficients = component_coefficients(&reference, sample, mode, i);
+                    carried.set(n, columns.first + j, k, sample.value[i], coefficients);
+                }
             }
-            carried.find_components(n, c);
         }
         for person in self.standing {
             for (u, row) in frozen.constant.iter_mut().zip(&person.rows) {
                 *u += row.dot(&person.weight);
             }
-            let c = carried.push(n);
-            let modes = (person.at_point.iter().zip(self.coefficients)).zip(&person.rows);
-            for (k, ((sample, mode), row)) in modes.enumerate() {
-                let coefficients = (
-                    -sample.value * mode.omega_squared,
-                    -sample.value * mode.two_zeta_omega,
-                );
-                carried.set(n, c, k, &sample.value, coefficients, row * person.mass);
+            let columns = carried.push(n, |k| person.rows[k] * person.mass);
+            for (j, &i) in columns.components().iter().enumerate() {
+                let modes = person.at_point.iter().zip(self.coefficients).enumerate();
+                for (k, (sample, mode)) in modes {
+                    let value = sample.value[i];
+                    let coefficients = (-value * mode.omega_squared, -value * mode.two_zeta_omega);
+                    carried.set(n, columns.first + j, k, value, coefficients);
+                }
             }
-            carried.find_components(n, c);
         }
         let count = carried.count;
         if count == 0 {
@@ -297,27 +335,31 @@ impl Loading<'_> {
             return Ok(());
         }
         frozen.kind = Kind::ManyWalkers;
+        let columns = carried.columns;
         frozen.solver = if self.push_through {
-            Solver::cheaper(count, n)
+            Solver::cheaper(columns, n)
         } else {
             Solver::Dense
         };
         let matrix = &mut scratch.matrix_space();
-        let (shapes, pushed) = (&carried.shapes[..3 * n * count], &carried.pushed);
+        let (shapes, pushed) = (
+            &carried.shapes[..n * columns],
+            &carried.pushed[..n * columns],
+        );
         let factored = match frozen.solver {
             Solver::Dense => {
-                // I + U V^T, n x n: a rank-3 update per entry, row by row.
+                // I + U V^T, n x n: a rank-1 to rank-3 update per entry,
+                // row by row.
                 matrix.clear();
                 matrix.resize(n * n, 0.0);
                 for k in 0..n {
                     matrix[k * n + k] = 1.0;
                 }
-                let entries = shapes.chunks_exact(3 * n).zip(pushed.chunks_exact(3 * n));
-                for ((phi, u), components) in entries.zip(&carried.components) {
-                    let phi = move |i: usize| &phi[components.index[i] * n..][..n];
-                    let u = move |i: usize| &u[components.index[i] * n..][..n];
+                for entry in &carried.entries[..count] {
+                    let phi = move |j: usize| &shapes[(entry.first + j) * n..][..n];
+                    let u = move |j: usize| &pushed[(entry.first + j) * n..][..n];
                     let rows = matrix.chunks_exact_mut(n).enumerate();
-                    match components.len {
+                    match entry.len {
                         3 => {
                             let (phi_0, phi_1, phi_2) = (phi(0), phi(1), phi(2));
                             let (u_0, u_1, u_2) = (u(0), u(1), u(2));
@@ -352,12 +394,11 @@ impl Loading<'_> {
                 frozen.factors.factor(n, matrix)
             }
             Solver::Woodbury => {
-                // I + V^T U, 3N x 3N: entry (3 a + i, 3 b + j) is the dot
-                // product of row 3 a + i of V^T and column 3 b + j of U.
-                let size = 3 * count;
+                // I + V^T U over the columns: entry (i, j) is the dot
+                // product of row i of V^T and column j of U.
                 matrix.clear();
-                matrix.resize(size * size, 0.0);
-                for (i, row) in matrix.chunks_exact_mut(size).enumerate() {
+                matrix.resize(columns * columns, 0.0);
+                for (i, row) in matrix.chunks_exact_mut(columns).enumerate() {
                     let left = &shapes[i * n..(i + 1) * n];
                     for (j, entry) in row.iter_mut().enumerate() {
                         let right = &pushed[j * n..(j + 1) * n];
@@ -365,7 +406,7 @@ impl Loading<'_> {
                         *entry = dot + if i == j { 1.0 } else { 0.0 };
                     }
                 }
-                frozen.factors.factor(size, matrix)
+                frozen.factors.factor(columns, matrix)
             }
         };
         if !factored {
@@ -400,21 +441,19 @@ impl Loading<'_> {
                 let n = u.len();
                 u.copy_from_slice(&frozen.constant);
                 let carried = &frozen.carried;
-                let count = carried.count;
-                let coefficients = carried.coefficients[..6 * n * count].chunks_exact(6 * n);
-                let entries = coefficients.zip(carried.pushed.chunks_exact(3 * n));
-                for ((coefficients, pushed), components) in entries.zip(&carried.components) {
+                let columns = carried.columns;
+                let (coefficients, pushed) = (&carried.coefficients, &carried.pushed);
+                for entry in &carried.entries[..carried.count] {
                     // w_c = sum_k (c_k eta_k + d_k eta_k'), then u -= m_c B_c w_c,
-                    // in the components where m_c B_c is not zero.
+                    // over the entry's columns.
                     let mut w = [0.0; 3];
-                    let index = &components.index[..components.len];
-                    for (w, &i) in w.iter_mut().zip(index) {
-                        let of_eta = &coefficients[i * n..(i + 1) * n];
-                        let of_rate = &coefficients[(3 + i) * n..(4 + i) * n];
+                    for (j, w) in w.iter_mut().enumerate().take(entry.len) {
+                        let of_eta = &coefficients[2 * (entry.first + j) * n..][..n];
+                        let of_rate = &coefficients[(2 * (entry.first + j) + 1) * n..][..n];
                         *w = dot(of_eta, eta) + dot(of_rate, eta_dot);
                     }
-                    let column = move |i: usize| &pushed[components.index[i] * n..][..n];
-                    match components.len {
+                    let column = move |j: usize| &pushed[(entry.first + j) * n..][..n];
+                    match entry.len {
                         3 => {
                             let (u_0, u_1, u_2) = (column(0), column(1), column(2));
                             for k in 0..n {
@@ -441,10 +480,10 @@ impl Loading<'_> {
                         // z - U (I + V^T U)^-1 V^T z.
                         let projected = scratch.rhs_space();
                         projected.clear();
-                        let shapes = &carried.shapes[..3 * n * count];
+                        let shapes = &carried.shapes[..n * columns];
                         projected.extend(shapes.chunks_exact(n).map(|phi| dot(phi, u)));
                         frozen.factors.solve(projected);
-                        let pushed = &carried.pushed[..3 * n * count];
+                        let pushed = &pushed[..n * columns];
                         for (column, &y) in pushed.chunks_exact(n).zip(projected.iter()) {
                             for (u, c) in u.iter_mut().zip(column) {
                                 *u -= c * y;
