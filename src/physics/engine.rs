@@ -567,7 +567,9 @@ impl Engine {
     fn find_jumps(&mut self) {
         self.jumps.clear();
         self.jump_times.clear();
-        let horizon = self.stepper.node_time() + self.stepper.max_step();
+        // Jumps at or after the step's end are not read: the step cannot
+        // reach past this.
+        let horizon = self.stepper.node_time() + self.stepper.longest_next_width();
         for j in 0..self.walkers.len() {
             let kept = std::mem::take(&mut self.shares_ahead[j]);
             if !self.moves_freely(j) {

@@ -252,6 +252,19 @@ impl Stepper {
         self.choose(f64::INFINITY).1.min(self.max_step)
     }
 
+    /// A bound on the width of the next step, towards any limit: the
+    /// largest of the widths [`Stepper::step`] may start from (it only
+    /// raises the degree or shortens from there), with a margin for the
+    /// even division of the distance to a break and the reuse of the last
+    /// width's bits, which may lengthen a step by a few parts in 1e9.
+    pub fn longest_next_width(&self) -> f64 {
+        let first = 1e-2 * self.max_step;
+        let longest = (self.proposals.iter())
+            .fold(first, |longest, &proposal| longest.max(proposal))
+            .min(self.max_step);
+        longest * (1.0 + 1e-6)
+    }
+
     /// The start of the last step (the node if no step is kept).
     pub fn step_start(&self) -> f64 {
         if self.dense_valid {
@@ -328,6 +341,7 @@ impl Stepper {
         let resolution = 1e-14 * t0.abs().max(1.0);
         let mut rejections = 0;
         let (mut width, mut landed) = self.width_towards(limit, desired);
+        debug_assert!(width <= self.longest_next_width());
         let mut raised = false;
         loop {
             let end = if landed { limit } else { t0 + width };
