@@ -28,13 +28,18 @@
 //! `-- crowd` the walkers' table only; `case=1000x20` keeps the rows of
 //! that many walkers and modes (or `case=1000x20on`, `case=1000x20off`),
 //! and `fast` leaves out the run at tolerance 1e-12 (no error column), for
-//! profiling one case.
+//! profiling one case. `checksum` prints, before each row, a hash of the
+//! bits of every `eta` and sampled `eta''` of the row's run and of its saved
+//! state: two builds that print the same hashes computed, but for the odds
+//! of a 64-bit hash, the same numbers.
 
 use hsi_walker::deck_file::{DeckFile, SampleLayout};
 use hsi_walker::physics::engine::ModalSampler;
 use hsi_walker::physics::half_sines::half_sine_deck;
 use hsi_walker::physics::multi_deck::MultiWalkerDeck;
 use hsi_walker::physics::{BeamDeck, Gait, ModalDeck, SolverOptions, WalkerSetup};
+use std::collections::hash_map::DefaultHasher;
+use std::hash::{Hash, Hasher};
 use std::time::Instant;
 
 const STEP: f64 = 0.01;
@@ -193,6 +198,7 @@ fn run(case: &Case, tolerance: f64) -> Run {
 struct Filter {
     case: Option<String>,
     fast: bool,
+    checksum: bool,
 }
 
 impl Filter {
@@ -200,12 +206,15 @@ impl Filter {
         let mut filter = Filter {
             case: None,
             fast: false,
+            checksum: false,
         };
         for arg in std::env::args().skip(1) {
             if let Some(case) = arg.strip_prefix("case=") {
                 filter.case = Some(case.to_string());
             } else if arg == "fast" {
                 filter.fast = true;
+            } else if arg == "checksum" {
+                filter.checksum = true;
             }
         }
         filter
@@ -222,7 +231,17 @@ impl Filter {
     }
 }
 
-fn row(label: &str, case: &Case, fast: bool) {
+/// A hash of the bits of every value of a run and of its saved state.
+fn bits_hash(series: &[Vec<f64>], samples: &[Vec<f64>], sim: &MultiWalkerDeck) -> u64 {
+    let mut hasher = DefaultHasher::new();
+    for value in series.iter().chain(samples).flatten() {
+        value.to_bits().hash(&mut hasher);
+    }
+    sim.state_bytes().hash(&mut hasher);
+    hasher.finish()
+}
+
+fn row(label: &str, case: &Case, filter: &Filter) {
     let repetitions = if case.walkers.len() >= 100 { 1 } else { 3 };
     let mut best = f64::INFINITY;
     let mut last = None;
@@ -237,7 +256,13 @@ fn row(label: &str, case: &Case, fast: bool) {
         sim,
         ..
     } = last.unwrap();
-    let error = if fast {
+    if filter.checksum {
+        println!(
+            "{label:<28} checksum {:016x}",
+            bits_hash(&series, &samples, &sim)
+        );
+    }
+    let error = if filter.fast {
         0.0
     } else {
         let converged = run(case, 1e-12);
@@ -284,11 +309,11 @@ fn main() {
         SolverOptions::DEFAULT_TOLERANCE
     );
     if only_traffic {
-        traffic_table(filter.fast);
+        traffic_table(&filter);
         return;
     }
     if !only_crowd && filter.case.is_none() {
-        modes_table(filter.fast);
+        modes_table(&filter);
     }
     if only_modes {
         return;
@@ -316,15 +341,15 @@ fn main() {
                 "{count} x {modes} modes, {}",
                 if interaction { "on" } else { "off" }
             );
-            row(&label, &case, filter.fast);
+            row(&label, &case, &filter);
         }
     }
     if !only_crowd && filter.case.is_none() {
-        traffic_table(filter.fast);
+        traffic_table(&filter);
     }
 }
 
-fn modes_table(fast: bool) {
+fn modes_table(filter: &Filter) {
     header("one walker (gait 2, 100 kg, interaction on), 40 s crossing");
     for (modes, stations) in [
         (3, None),
@@ -345,11 +370,11 @@ fn modes_table(fast: bool) {
             None => format!("{modes} modes"),
             Some(spacing) => format!("{modes} modes, deck file {spacing} m"),
         };
-        row(&label, &case, fast);
+        row(&label, &case, filter);
     }
 }
 
-fn traffic_table(fast: bool) {
+fn traffic_table(filter: &Filter) {
     header("Poisson traffic: 120 walkers at 2/s from 30 m before the deck, 10 modes, 60 s");
     for sampling in [None, Some(1e-3)] {
         for interaction in [true, false] {
@@ -365,7 +390,7 @@ fn traffic_table(fast: bool) {
                 None => format!("traffic, {switch}"),
                 Some(_) => format!("traffic, {switch}, eta'' 1 ms"),
             };
-            row(&label, &case, fast);
+            row(&label, &case, filter);
         }
     }
 }
