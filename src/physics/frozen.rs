@@ -71,7 +71,7 @@ pub struct FrozenLoad {
 /// `shapes[j n + k]`, `m_c B_c` at `pushed[j n + k]`, and `c_k` and `d_k`
 /// of the module documentation at `coefficients[2 j n + k]` and
 /// `[(2 j + 1) n + k]`, so that each loop over the modes runs over
-/// contiguous values. `entries[c]`: entry `c`'s first column and count.
+/// contiguous values. `entries[c]`: entry `c`'s columns.
 #[derive(Clone, Debug, Default)]
 struct Carried {
     count: usize,
@@ -79,14 +79,7 @@ struct Carried {
     shapes: Vec<f64>,
     coefficients: Vec<f64>,
     pushed: Vec<f64>,
-    entries: Vec<Entry>,
-}
-
-/// An entry's columns: `first..first + len`.
-#[derive(Clone, Copy, Debug, Default)]
-struct Entry {
-    first: usize,
-    len: usize,
+    entries: Vec<Columns>,
 }
 
 impl Carried {
@@ -113,11 +106,8 @@ impl Carried {
         grow(&mut self.shapes, self.columns * n, 0.0);
         grow(&mut self.coefficients, 2 * self.columns * n, 0.0);
         grow(&mut self.pushed, self.columns * n, 0.0);
-        grow(&mut self.entries, self.count + 1, Entry::default());
-        self.entries[self.count] = Entry {
-            first: used.first,
-            len: used.len,
-        };
+        grow(&mut self.entries, self.count + 1, Columns::default());
+        self.entries[self.count] = used;
         self.count += 1;
         for (j, &i) in used.components().iter().enumerate() {
             let column = &mut self.pushed[(used.first + j) * n..][..n];
@@ -137,7 +127,7 @@ impl Carried {
 }
 
 /// The columns an entry adds ([`Carried::push`]): `first..first + len`,
-/// column `first + j` for component `component[j]`.
+/// column `first + j` for component `component[j]` of its force.
 #[derive(Clone, Copy, Debug, Default)]
 struct Columns {
     first: usize,
