@@ -2,13 +2,13 @@
 //! (`Engine::advance_sampling`), which the response metrics of the crowd
 //! FMUs take: the samples do not depend on how the advance is divided
 //! into communication steps, and they agree with the exact `eta''` of the
-//! coupled equations at the same instants, also where a footprint leaves
-//! the deck and the load jumps.
+//! coupled equations at the same instants, also where a walker's or a
+//! port's footprint leaves the deck and the load jumps.
 
 mod common;
 
 use common::Recorder;
-use hsi_walker::physics::multi_deck::MultiWalkerDeck;
+use hsi_walker::physics::multi_deck::{MultiWalkerDeck, PortLoad};
 use hsi_walker::physics::{BeamDeck, Direction, Gait, SolverOptions, WalkerSetup};
 
 const DURATION: f64 = 4.0;
@@ -75,6 +75,25 @@ fn leaving() -> MultiWalkerDeck {
     MultiWalkerDeck::with_walkers(deck, &walkers, 0, SolverOptions::default()).unwrap()
 }
 
+/// A port carrying 75 kg whose footprint, moving at 1.3 m/s from its one
+/// load sample at `t = 0`, leaves the paper's beam at `x = L` at 0.385 s
+/// (off the sampling grid): past it the shapes at the footprint vanish, the
+/// mass it carries no longer rides on the deck, and the load jumps. Its
+/// force stays at a point on the deck.
+fn port_leaving() -> MultiWalkerDeck {
+    let length = BeamDeck::PAPER.length;
+    let deck = BeamDeck::PAPER.build().unwrap();
+    let mut sim = MultiWalkerDeck::with_walkers(deck, &[], 1, SolverOptions::default()).unwrap();
+    let mut load = PortLoad::NONE;
+    load.force = [0.0, 40.0, -735.0];
+    load.mass = 75.0;
+    load.point = [length - 2.0, 0.3];
+    load.footprint = [length - 0.5, 0.3];
+    load.footprint_velocity = [1.3, 0.0];
+    sim.set_loads(&[load]).unwrap();
+    sim
+}
+
 /// The samples up to `DURATION` with communication points every `step`.
 fn sampled_from(mut deck: MultiWalkerDeck, step: f64) -> Vec<Vec<f64>> {
     let mut recorder = Recorder::new(INTERVAL);
@@ -125,6 +144,26 @@ fn samples_match_the_exact_accelerations_where_footprints_leave_the_deck() {
     assert_eq!(deck.walkers_on_deck(), 0);
     // Taking the near side at the start of those steps left 4e-7 here.
     assert_samples_match_the_exact_accelerations(leaving, 1e-8);
+}
+
+#[test]
+fn samples_match_the_exact_accelerations_where_a_port_footprint_leaves_the_deck() {
+    // The load jumps where the footprint leaves: by far more than the
+    // samples are allowed to miss.
+    let crossing = 0.5 / 1.3;
+    let mut deck = port_leaving();
+    deck.advance_to(crossing - 1e-6).unwrap();
+    let before = deck.outputs().eta_ddot;
+    deck.advance_to(crossing + 1e-6).unwrap();
+    let after = deck.outputs().eta_ddot;
+    let jump = (before.iter().zip(&after)).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let peak = before.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+    eprintln!(
+        "eta'' jumps by {:.2e} of its value where the footprint leaves",
+        jump / peak
+    );
+    assert!(jump > 1e-4 * peak, "{jump:e} against {peak:e}");
+    assert_samples_match_the_exact_accelerations(port_leaving, 1e-8);
 }
 
 /// The samples of `setup`'s deck at 0.25 s communication steps against
