@@ -103,8 +103,10 @@ impl Stepper {
 
     /// Adds to `y` the responses at `t` of the last step's jumps before it.
     pub(super) fn add_jump_states(&self, t: f64, y: &mut [f64]) {
-        let (mut response, mut restricted) = (vec![0.0; y.len()], Vec::new());
+        // Work space only once a jump is under way: most reads meet none.
+        let (mut response, mut restricted) = (Vec::new(), Vec::new());
         for switched in self.dense.switched.iter().filter(|s| s.time < t) {
+            response.resize(y.len(), 0.0);
             self.add_jump_response(switched, t, (&mut restricted, &mut response), y);
         }
     }
