@@ -361,6 +361,38 @@ fn a_crowd_restored_mid_run_continues_bit_for_bit() {
 }
 
 #[test]
+fn a_state_saved_just_after_an_input_change_restores_and_continues_bit_for_bit() {
+    // A new mass or gait moves the node back to the master's time, inside
+    // the last step; with the interaction off that step took foot changes
+    // as jumps, which the schedules had not yet taken.
+    for interaction in [true, false] {
+        let tolerance = SolverOptions::DEFAULT_TOLERANCE;
+        let mut crowd = crowd_deck(30, tolerance, interaction);
+        let mut copy = crowd_deck(30, tolerance, interaction);
+        for k in 1..=60 {
+            crowd.advance_to(0.0371 * k as f64).unwrap();
+            let j = (7 * k) % 30;
+            match k % 3 {
+                0 => crowd.set_walker_mass(j, 60.0 + k as f64 / 2.0).unwrap(),
+                1 => crowd.set_walker_gait(j, Gait::PAPER_GAITS[k % 3]).unwrap(),
+                _ => {}
+            }
+            let bytes = crowd.state_bytes();
+            copy.read_state(&bytes)
+                .unwrap_or_else(|e| panic!("interaction {interaction}, change {k}: {e}"));
+            assert_eq!(copy.state_bytes(), bytes);
+        }
+        for k in 1..=100 {
+            let t = 0.0371 * 60.0 + 0.01 * k as f64;
+            crowd.advance_to(t).unwrap();
+            copy.advance_to(t).unwrap();
+            assert_eq!(crowd.outputs(), copy.outputs(), "t {t}");
+        }
+        assert_eq!(crowd.state_bytes(), copy.state_bytes());
+    }
+}
+
+#[test]
 fn a_crowd_does_not_depend_on_the_communication_grid() {
     // Grids of 1/64 s and 1/16 s meet exactly every 1/16 s.
     let tolerance = SolverOptions::DEFAULT_TOLERANCE;

@@ -372,7 +372,7 @@ impl Engine {
     pub fn set_mass(&mut self, j: usize, mass: f64) -> Result<(), ParamError> {
         validate_mass(mass)?;
         if mass.to_bits() != self.walkers[j].mass.to_bits() {
-            self.stepper.restart_at(self.time);
+            self.restart_now();
             self.walkers[j].mass = mass;
         }
         Ok(())
@@ -388,7 +388,7 @@ impl Engine {
         if now.next_event_time() < self.stepper.node_time() {
             // The integrator stepped across foot changes of this walker off
             // the deck that the new gait moves: go back to now.
-            self.stepper.restart_at(self.time);
+            self.restart_now();
         }
         self.walkers[j].walker = now;
         self.event_breaks[j] = f64::NAN;
@@ -412,9 +412,19 @@ impl Engine {
             .ports
             .set(loads, self.time, &self.deck, &self.coefficients)
         {
-            self.stepper.restart_at(self.time);
+            self.restart_now();
         }
         Ok(())
+    }
+
+    /// Moves the node back to `time()` for an input that acts from now on.
+    /// The schedules of walkers moving freely stood as at the start of the
+    /// last step, its jumps after them; they now take their changes up to
+    /// the new node, so that they stand as after any other step and a state
+    /// saved now can be restored.
+    fn restart_now(&mut self) {
+        self.stepper.restart_at(self.time);
+        self.take_events();
     }
 
     /// Advances the coupled state to `t_end >= time()`.

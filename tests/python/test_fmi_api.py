@@ -192,6 +192,36 @@ def test_serialized_state_restores_in_another_instance(slave):
     np.testing.assert_array_equal(b.steps(150, 0.137), expected)
 
 
+def test_a_state_saved_just_after_a_mass_change_restores(slave):
+    """With the interaction off, foot changes are jumps inside the
+    integrator's steps; a mass set at a communication point moves the step
+    back to it, and a state saved right then restores and continues."""
+
+    def start(s):
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        s.set(GAIT2)
+        s.fmu.setBoolean([s.vr["walker.interaction"]], [False])
+        s.fmu.exitInitializationMode()
+        s.t = 0.0
+
+    a, b = slave("a"), slave("b")
+    start(a)
+    start(b)
+    for k in range(150):
+        a.steps(1, 0.0371)
+        a.set({"walker.mass": 60.0 + k % 40})
+        state = a.fmu.getFMUstate()
+        blob = a.fmu.serializeFMUstate(state)
+        a.fmu.setFMUstate(state)
+        a.fmu.freeFMUstate(state)
+        restored = b.fmu.deSerializeFMUstate(blob)
+        b.fmu.setFMUstate(restored)
+        b.fmu.freeFMUstate(restored)
+        b.t = a.t
+    np.testing.assert_array_equal(b.steps(100, 0.01), a.steps(100, 0.01))
+
+
 def test_reset_then_rerun_is_identical(slave):
     s = slave()
     s.start(GAIT2)
