@@ -393,6 +393,40 @@ fn a_state_saved_just_after_an_input_change_restores_and_continues_bit_for_bit()
 }
 
 #[test]
+fn outputs_read_with_the_step_s_shares_equal_those_read_afresh() {
+    // Reads take the shares of the step under way where the schedule and
+    // mass are the ones they were made for; a copy restored from the same
+    // state holds no shares and makes every one anew.
+    for interaction in [true, false] {
+        let tolerance = SolverOptions::DEFAULT_TOLERANCE;
+        let mut crowd = crowd_deck(30, tolerance, interaction);
+        let mut copy = crowd_deck(30, tolerance, interaction);
+        for k in 1..=120 {
+            crowd.advance_to(0.0123 * k as f64).unwrap();
+            if k % 7 == 0 {
+                // A new mass after the step: its share no longer serves.
+                crowd
+                    .set_walker_mass(k % 30, 60.0 + k as f64 / 10.0)
+                    .unwrap();
+            }
+            copy.read_state(&crowd.state_bytes()).unwrap();
+            assert_eq!(
+                crowd.outputs(),
+                copy.outputs(),
+                "interaction {interaction}, read {k}"
+            );
+            for j in 0..30 {
+                assert_eq!(
+                    crowd.walker_outputs(j),
+                    copy.walker_outputs(j),
+                    "walker {j}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn a_crowd_does_not_depend_on_the_communication_grid() {
     // Grids of 1/64 s and 1/16 s meet exactly every 1/16 s.
     let tolerance = SolverOptions::DEFAULT_TOLERANCE;

@@ -711,17 +711,34 @@ impl Engine {
         let n = self.coefficients.len();
         let mut scratch = self.scratch.clone();
         let samples = scratch.samples();
-        let active: Vec<ActiveWalker> = (self.walkers.iter().zip(&instant.walkers))
-            .zip(&self.frames)
-            .map(|((on_deck, walker), frame)| {
-                let frame = frame.clone();
-                on_deck.active(walker, frame, &self.deck, &self.coefficients, samples)
-            })
-            .collect();
+        // The shares of the step under way serve every walker whose
+        // schedule and mass at the instant they were made for (so reusing
+        // them changes no result); the others get their own.
+        let current = |j: usize| {
+            let on_deck = &self.walkers[j];
+            (self.active.get(j)).filter(|share| share.made_for(&instant.walkers[j], on_deck.mass))
+        };
+        let made: Vec<ActiveWalker>;
+        let active = if (0..self.walkers.len()).all(|j| current(j).is_some()) {
+            &self.active[..]
+        } else {
+            made = (self.walkers.iter().zip(&instant.walkers))
+                .zip(&self.frames)
+                .enumerate()
+                .map(|(j, ((on_deck, walker), frame))| match current(j) {
+                    Some(share) => share.clone(),
+                    None => {
+                        let frame = frame.clone();
+                        on_deck.active(walker, frame, &self.deck, &self.coefficients, samples)
+                    }
+                })
+                .collect();
+            &made[..]
+        };
         let loading = Loading {
             deck: &self.deck,
             coefficients: &self.coefficients,
-            walkers: &active,
+            walkers: active,
             standing: &self.standing,
             ports: &self.ports,
             push_through: self.push_through,
