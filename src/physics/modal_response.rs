@@ -84,26 +84,79 @@ pub fn gap_points(degree: usize) -> usize {
     degree / 2 + 8
 }
 
+/// The quadrature of [`StepWeights`] for one set of nodes, which does not
+/// depend on the width: the Gauss-Legendre rule of [`gap_points`] on
+/// `[0, 1]` and the Lagrange basis at its points mapped into each gap.
+#[derive(Debug)]
+pub struct GapRule {
+    points: Vec<f64>,
+    weights: Vec<f64>,
+    /// `[((m - 1) * points + j) * nodes + i]`: basis function `i` at point
+    /// `j` of the gap from node `m - 1` to node `m`.
+    basis: Vec<f64>,
+}
+
+impl GapRule {
+    pub fn new(nodes: &LobattoNodes) -> Self {
+        let (points, weights) = gauss_legendre(gap_points(nodes.degree()));
+        let count = nodes.theta.len();
+        let mut basis = vec![0.0; (count - 1) * points.len() * count];
+        let mut rows = basis.chunks_exact_mut(count);
+        for gap in nodes.theta.windows(2) {
+            for (&x, row) in points.iter().zip(&mut rows) {
+                nodes.basis_at(gap[0] + x * (gap[1] - gap[0]), row);
+            }
+        }
+        Self {
+            points,
+            weights,
+            basis,
+        }
+    }
+}
+
 impl StepWeights {
-    /// The weights of a step of `width`; `gap_rule` is the Gauss-Legendre
-    /// rule on `[0, 1]` of [`gap_points`].
+    /// The weights of a step of `width` through `nodes`, whose [`GapRule`]
+    /// is `rule`.
     pub fn new(
         width: f64,
         oscillators: &[Oscillator],
         nodes: &LobattoNodes,
-        gap_rule: &(Vec<f64>, Vec<f64>),
+        rule: &GapRule,
     ) -> Self {
         let count = nodes.theta.len();
+        let gaps = count - 1;
         let modes = oscillators.len();
-        let mut free = Vec::with_capacity((count - 1) * modes);
-        let mut forced = vec![[0.0; 2]; (count - 1) * modes * count];
-        let mut basis = vec![0.0; count];
-        let (gauss_x, gauss_w) = gap_rule;
+        let points = rule.points.len();
+        debug_assert_eq!(
+            rule.basis.len(),
+            gaps * points * count,
+            "a rule of these nodes"
+        );
+        let mut free = Vec::with_capacity(gaps * modes);
+        let mut forced = vec![[0.0; 2]; gaps * modes * count];
+        // The nodes lie symmetrically, so gap `m` and gap `gaps + 1 - m`
+        // are equally wide and their quadrature points equally far from
+        // their ends: one set of impulse responses serves both, each
+        // already times its quadrature weight and the gap.
+        let half = gaps.div_ceil(2);
+        let mut impulses = vec![[0.0; 2]; half * points * modes];
+        for (m, responses) in impulses.chunks_exact_mut(points * modes).enumerate() {
+            let gap = (nodes.theta[m + 1] - nodes.theta[m]) * width;
+            for ((&x, &w), responses) in
+                (rule.points.iter().zip(&rule.weights)).zip(responses.chunks_exact_mut(modes))
+            {
+                for (response, oscillator) in responses.iter_mut().zip(oscillators) {
+                    let [g, g_dot] = oscillator.impulse_response((1.0 - x) * gap);
+                    *response = [w * gap * g, w * gap * g_dot];
+                }
+            }
+        }
         // Node by node: the response at node m is the response at node
         // m - 1 carried over the gap, plus the load over the gap.
         for m in 1..count {
-            let (begin, end) = (nodes.theta[m - 1] * width, nodes.theta[m] * width);
-            let gap = end - begin;
+            let end = nodes.theta[m] * width;
+            let gap = (nodes.theta[m.min(count - m)] - nodes.theta[m.min(count - m) - 1]) * width;
             for oscillator in oscillators {
                 free.push(oscillator.free_propagator(end));
             }
@@ -120,14 +173,12 @@ impl StepWeights {
                     }
                 }
             }
-            for (&x, &w) in gauss_x.iter().zip(gauss_w) {
-                let s = begin + x * gap;
-                nodes.basis_at(s / width, &mut basis);
-                for (k, oscillator) in oscillators.iter().enumerate() {
-                    let [g, g_dot] = oscillator.impulse_response(end - s);
-                    let (g, g_dot) = (w * gap * g, w * gap * g_dot);
+            let responses = &impulses[(m.min(count - m) - 1) * points * modes..][..points * modes];
+            let basis = &rule.basis[(m - 1) * points * count..][..points * count];
+            for (responses, basis) in responses.chunks_exact(modes).zip(basis.chunks_exact(count)) {
+                for (k, &[g, g_dot]) in responses.iter().enumerate() {
                     let row = &mut current[k * count..(k + 1) * count];
-                    for (entry, &l) in row.iter_mut().zip(&basis) {
+                    for (entry, &l) in row.iter_mut().zip(basis) {
                         entry[0] += g * l;
                         entry[1] += g_dot * l;
                     }
@@ -388,14 +439,11 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 #[derive(Clone, Debug)]
 pub struct WeightCache {
     entries: Vec<Arc<StepWeights>>,
-    /// Per degree, its rule of [`gap_points`].
-    gap_rules: Vec<(usize, Arc<GaussRule>)>,
+    /// Per degree, the quadrature of its weights.
+    gap_rules: Vec<(usize, Arc<GapRule>)>,
 }
 
 const CACHE_ENTRIES: usize = 8;
-
-/// Nodes and weights of a Gauss-Legendre rule on `[0, 1]`.
-type GaussRule = (Vec<f64>, Vec<f64>);
 
 impl WeightCache {
     /// A cache for steps of the given interpolation `degrees`.
@@ -403,7 +451,7 @@ impl WeightCache {
         Self {
             entries: Vec::new(),
             gap_rules: (degrees.iter())
-                .map(|&p| (p, Arc::new(gauss_legendre(gap_points(p)))))
+                .map(|&p| (p, Arc::new(GapRule::new(&LobattoNodes::new(p)))))
                 .collect(),
         }
     }
@@ -501,7 +549,7 @@ mod tests {
             (0.5, 0.3, 0.05, 2.0),
         ] {
             let o = oscillator(omega, zeta);
-            let rule = gauss_legendre(gap_points(16));
+            let rule = GapRule::new(&nodes);
             let weights = StepWeights::new(width, &[o], &nodes, &rule);
             let loads: Vec<f64> = nodes
                 .theta
@@ -576,7 +624,7 @@ mod tests {
         // Steps short enough for each degree: (nu h)^(P+1) / (P+1)! below rounding.
         for (degree, width) in [(4, 0.002), (8, 0.05), (16, 0.5)] {
             let nodes = LobattoNodes::new(degree);
-            let rule = gauss_legendre(gap_points(degree));
+            let rule = GapRule::new(&nodes);
             for (omega, zeta, nu) in [(4.4, 0.005, 11.0), (60.0, 0.02, 3.0)] {
                 let o = oscillator(omega, zeta);
                 let weights = StepWeights::new(width, &[o], &nodes, &rule);
