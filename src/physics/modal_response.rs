@@ -205,10 +205,13 @@ impl StepWeights {
             let e = &self.free[(m - 1) * n + k];
             let row = ((m - 1) * n + k) * count;
             let load = &loads[k * count..(k + 1) * count];
-            eta[k] =
-                e[0] * start[k] + e[1] * start[n + k] + dot(&self.on_value[row..row + count], load);
-            eta_dot[k] =
-                e[2] * start[k] + e[3] * start[n + k] + dot(&self.on_rate[row..row + count], load);
+            let weights = (
+                &self.on_value[row..row + count],
+                &self.on_rate[row..row + count],
+            );
+            let (on_value, on_rate) = dot_pair(weights, load);
+            eta[k] = e[0] * start[k] + e[1] * start[n + k] + on_value;
+            eta_dot[k] = e[2] * start[k] + e[3] * start[n + k] + on_rate;
         }
     }
 }
@@ -416,21 +419,28 @@ pub fn rest_response_points(degree: usize) -> usize {
 /// Most nodes a load interpolant may have in [`response_from_rest`].
 const MAX_NODES: usize = 33;
 
-/// `a . b`, in four independent sums so that the compiler vectorises it.
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let mut sums = [0.0; 4];
-    let (chunks_a, rest_a) = a.split_at(a.len() / 4 * 4);
-    let (chunks_b, rest_b) = b.split_at(chunks_a.len());
-    for (x, y) in chunks_a.chunks_exact(4).zip(chunks_b.chunks_exact(4)) {
+/// `(a . x, b . x)` in one pass over `x`, each in four independent sums
+/// so that the compiler vectorises them.
+fn dot_pair((a, b): (&[f64], &[f64]), x: &[f64]) -> (f64, f64) {
+    let (mut sums_a, mut sums_b) = ([0.0; 4], [0.0; 4]);
+    let whole = x.len() / 4 * 4;
+    let (a, b) = (&a[..x.len()], &b[..x.len()]);
+    for ((x, a), b) in (x[..whole].chunks_exact(4))
+        .zip(a[..whole].chunks_exact(4))
+        .zip(b[..whole].chunks_exact(4))
+    {
         for j in 0..4 {
-            sums[j] += x[j] * y[j];
+            sums_a[j] += a[j] * x[j];
+            sums_b[j] += b[j] * x[j];
         }
     }
-    let mut total = (sums[0] + sums[1]) + (sums[2] + sums[3]);
-    for (x, y) in rest_a.iter().zip(rest_b) {
-        total += x * y;
+    let mut total_a = (sums_a[0] + sums_a[1]) + (sums_a[2] + sums_a[3]);
+    let mut total_b = (sums_b[0] + sums_b[1]) + (sums_b[2] + sums_b[3]);
+    for ((x, a), b) in x[whole..].iter().zip(&a[whole..]).zip(&b[whole..]) {
+        total_a += a * x;
+        total_b += b * x;
     }
-    total
+    (total_a, total_b)
 }
 
 /// The weights of the last few step widths and degrees used (a foot step of
