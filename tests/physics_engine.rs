@@ -360,15 +360,20 @@ fn a_crowd_restored_mid_run_continues_bit_for_bit() {
     }
 }
 
+/// Two equal crowds of 30 at the default tolerance: one to run, one to
+/// restore its states into.
+fn twin_crowds(interaction: bool) -> [MultiWalkerDeck; 2] {
+    let tolerance = SolverOptions::DEFAULT_TOLERANCE;
+    [(); 2].map(|_| crowd_deck(30, tolerance, interaction))
+}
+
 #[test]
 fn a_state_saved_just_after_an_input_change_restores_and_continues_bit_for_bit() {
     // A new mass or gait moves the node back to the master's time, inside
     // the last step; with the interaction off that step took foot changes
     // as jumps, which the schedules had not yet taken.
     for interaction in [true, false] {
-        let tolerance = SolverOptions::DEFAULT_TOLERANCE;
-        let mut crowd = crowd_deck(30, tolerance, interaction);
-        let mut copy = crowd_deck(30, tolerance, interaction);
+        let [mut crowd, mut copy] = twin_crowds(interaction);
         for k in 1..=60 {
             crowd.advance_to(0.0371 * k as f64).unwrap();
             let j = (7 * k) % 30;
@@ -398,9 +403,7 @@ fn outputs_read_with_the_step_s_shares_equal_those_read_afresh() {
     // mass are the ones they were made for; a copy restored from the same
     // state holds no shares and makes every one anew.
     for interaction in [true, false] {
-        let tolerance = SolverOptions::DEFAULT_TOLERANCE;
-        let mut crowd = crowd_deck(30, tolerance, interaction);
-        let mut copy = crowd_deck(30, tolerance, interaction);
+        let [mut crowd, mut copy] = twin_crowds(interaction);
         for k in 1..=120 {
             crowd.advance_to(0.0123 * k as f64).unwrap();
             if k % 7 == 0 {
