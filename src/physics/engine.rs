@@ -418,10 +418,11 @@ impl Engine {
     }
 
     /// Moves the node back to `time()` for an input that acts from now on.
-    /// The schedules of walkers moving freely stood as at the start of the
-    /// last step, its jumps after them; they now take their changes up to
-    /// the new node, so that they stand as after any other step and a state
-    /// saved now can be restored.
+    /// A walker moving freely keeps its schedule as at the start of the last
+    /// step until the next step takes the foot changes that one took as
+    /// jumps. The restart loses that start, so the schedules take their
+    /// changes now, up to the new node: they then stand as after any other
+    /// step, and a state saved now can be restored.
     fn restart_now(&mut self) {
         self.stepper.restart_at(self.time);
         self.take_events();
