@@ -27,21 +27,23 @@
 //! Its schedule is then brought up to date lazily ([`Walker::at`]): it may
 //! lag behind the integrator's node by foot changes stepped across.
 
-use crate::codec::{Reader, Writer};
-use crate::physics::coupled::{influence, Contact, ModeCoefficients};
+use crate::physics::coupled::{influence, ModeCoefficients};
 use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
-use crate::physics::error::{ParamError, SimError, StateError};
+use crate::physics::error::{ParamError, SimError};
 use crate::physics::frozen::FrozenLoad;
 use crate::physics::gait::Gait;
 use crate::physics::heading::WalkerFrame;
-use crate::physics::integrator::{accepted, attempt_step, SolverOptions, Stages, Statistics};
-use crate::physics::loads::{ActiveWalker, Loading, Report, Scratch};
+use crate::physics::integrator::{SolverOptions, Statistics};
+use crate::physics::loads::{ActiveWalker, Loading, Scratch};
 use crate::physics::ports::{PortLoad, Ports};
 use crate::physics::standing::StandingLoad;
 use crate::physics::stepper::{Forcing, Stepper, DEGREE};
 use crate::physics::walker::{validate_mass, StandingPerson, Walker, WalkerOnDeck};
-use crate::physics::walker_breaks::{event_is_break, first_break, lags_off_the_deck, loads_deck};
+use crate::physics::walker_breaks::{event_is_break, first_break, loads_deck};
 use nalgebra::Vector3;
+
+mod reads;
+mod saved;
 
 impl WalkerOnDeck {
     /// This walker's share of the right-hand side while its schedule is `walker`.
@@ -685,223 +687,6 @@ impl Engine {
                     .update_effective(limit, &self.deck, &self.coefficients);
             }
         }
-        Ok(())
-    }
-
-    /// The state at `time()` as the outputs see it.
-    pub fn instant(&self) -> Instant {
-        let mut y = vec![0.0; 2 * self.coefficients.len()];
-        self.stepper.state_at(self.time, &mut y);
-        Instant {
-            time: self.time,
-            y,
-            walkers: (0..self.walkers.len())
-                .map(|j| self.walker_now(j))
-                .collect(),
-        }
-    }
-
-    /// `eta''` at `instant` and (if asked) each walker's contact and each
-    /// port's extrapolated force, with the walkers' schedules of `instant`.
-    fn accelerations_at(
-        &self,
-        instant: &Instant,
-        eta_ddot: &mut [f64],
-        report: Option<Report<'_>>,
-    ) -> Result<(), SimError> {
-        let n = self.coefficients.len();
-        let mut scratch = self.scratch.clone();
-        let samples = scratch.samples();
-        // The shares of the step under way serve every walker whose
-        // schedule and mass at the instant they were made for (so reusing
-        // them changes no result); the others get their own.
-        let current = |j: usize| {
-            let on_deck = &self.walkers[j];
-            (self.active.get(j)).filter(|share| share.made_for(&instant.walkers[j], on_deck.mass))
-        };
-        let made: Vec<ActiveWalker>;
-        let active = if (0..self.walkers.len()).all(|j| current(j).is_some()) {
-            &self.active[..]
-        } else {
-            made = (self.walkers.iter().zip(&instant.walkers))
-                .zip(&self.frames)
-                .enumerate()
-                .map(|(j, ((on_deck, walker), frame))| match current(j) {
-                    Some(share) => share.clone(),
-                    None => {
-                        let frame = frame.clone();
-                        on_deck.active(walker, frame, &self.deck, &self.coefficients, samples)
-                    }
-                })
-                .collect();
-            &made[..]
-        };
-        let loading = Loading {
-            deck: &self.deck,
-            coefficients: &self.coefficients,
-            walkers: active,
-            standing: &self.standing,
-            ports: &self.ports,
-            push_through: self.push_through,
-        };
-        let (eta, eta_dot) = instant.y.split_at(n);
-        // The schedules have taken the events at the instant: the load after it.
-        let at = (instant.time, KinkSide::Ahead);
-        loading.accelerations(at, eta, eta_dot, eta_ddot, &mut scratch, report)
-    }
-
-    /// `eta''`, every walker's contact and every port's force at `instant`
-    /// (NaN where the system is singular).
-    pub fn contacts_at(&self, instant: &Instant) -> (Vec<f64>, Vec<Contact>, Vec<Vector3<f64>>) {
-        let mut eta_ddot = vec![0.0; self.coefficients.len()];
-        let mut contacts = vec![Contact::default(); self.walkers.len()];
-        let mut port_forces = vec![Vector3::zeros(); self.ports.len()];
-        let report = Report {
-            contacts: &mut contacts,
-            port_forces: &mut port_forces,
-        };
-        if self
-            .accelerations_at(instant, &mut eta_ddot, Some(report))
-            .is_err()
-        {
-            eta_ddot.fill(f64::NAN);
-            contacts.fill(Contact {
-                force: Vector3::repeat(f64::NAN),
-                com_acceleration: Vector3::repeat(f64::NAN),
-            });
-        }
-        (eta_ddot, contacts, port_forces)
-    }
-
-    /// The local exact trajectory through `instant`, `offset` seconds on
-    /// (or back, if negative), with every schedule, mass and load of
-    /// `instant`'s phase: one fixed Dormand-Prince step, whose local error
-    /// `O(offset^6)` is far below rounding for the tiny offsets this serves.
-    pub fn along_trajectory(&self, instant: &Instant, offset: f64) -> Result<Instant, SimError> {
-        let n = self.coefficients.len();
-        let mut rhs = |t: f64, y: &[f64], dy: &mut [f64]| {
-            let at = Instant {
-                time: t,
-                y: y.to_vec(),
-                walkers: instant.walkers.clone(),
-            };
-            dy[..n].copy_from_slice(&y[n..]);
-            self.accelerations_at(&at, &mut dy[n..], None)
-        };
-        let mut first = vec![0.0; 2 * n];
-        rhs(instant.time, &instant.y, &mut first)?;
-        let mut stages = Stages::new(2 * n);
-        attempt_step(
-            &mut rhs,
-            instant.time,
-            &instant.y,
-            &first,
-            offset,
-            &mut stages,
-            |_, _, _| 1.0,
-        )?;
-        Ok(Instant {
-            time: instant.time + offset,
-            y: accepted(&stages).0.to_vec(),
-            walkers: instant.walkers.clone(),
-        })
-    }
-
-    /// The shortest time scale of the motion (s): `1 / omega` of the
-    /// fastest mode and `1 / (2 f)` of every walker's gait (eq. 5 sways
-    /// twice per step).
-    pub fn time_scale(&self) -> f64 {
-        self.walkers
-            .iter()
-            .flat_map(|w| [w.walker.segment.gait, w.walker.requested_gait()])
-            .map(|gait| 0.5 / gait.frequency())
-            .fold(1.0 / self.deck.highest_angular_frequency(), f64::min)
-    }
-
-    /// Appends the complete dynamic state (everything but deck and
-    /// options), bit-exact, after `tag`.
-    pub fn write_state(&self, tag: &[u8; 8], out: &mut Vec<u8>) {
-        let mut w = Writer::append_to(out);
-        w.raw(tag);
-        w.u64(self.coefficients.len() as u64);
-        for on_deck in &self.walkers {
-            w.f64(on_deck.mass);
-            on_deck.walker.write(&mut w);
-        }
-        self.ports.write(&mut w);
-        w.f64(self.time);
-        self.stepper.write(&mut w);
-        *out = w.into_bytes();
-    }
-
-    /// The dynamic state as bytes (see [`Engine::write_state`]).
-    pub fn state_bytes(&self, tag: &[u8; 8]) -> Vec<u8> {
-        let mut out = Vec::new();
-        self.write_state(tag, &mut out);
-        out
-    }
-
-    /// Restores a state written by [`Engine::write_state`] with the same
-    /// `tag` for the same deck, walker and port count. On error nothing changes.
-    pub fn read_state(&mut self, tag: &[u8; 8], bytes: &[u8]) -> Result<(), StateError> {
-        let mut r = Reader::new(bytes);
-        if r.take(tag.len(), "tag")? != tag {
-            return Err(StateError::WrongFormat);
-        }
-        let n = self.coefficients.len();
-        let found = r.u64("mode count")?;
-        if found != n as u64 {
-            return Err(StateError::ModeCountMismatch {
-                expected: n,
-                found: usize::try_from(found).unwrap_or(usize::MAX),
-            });
-        }
-        let mut walkers = self.walkers.clone();
-        let mut schedules = Vec::with_capacity(walkers.len());
-        for on_deck in &mut walkers {
-            on_deck.mass = r.f64("walker mass")?;
-            if validate_mass(on_deck.mass).is_err() {
-                return Err(StateError::Invalid("walker mass"));
-            }
-            schedules.push(on_deck.walker.read(&mut r, f64::NEG_INFINITY)?);
-        }
-        let ports = self.ports.read(&mut r)?;
-        let time = r.f64("time")?;
-        let mut stepper = self.stepper.clone();
-        stepper.read(&mut r)?;
-        r.finish()?;
-        let node_time = stepper.node_time();
-        if !(time.is_finite()
-            && time >= 0.0
-            && time >= ports.load_time()
-            && stepper.can_report(time))
-        {
-            return Err(StateError::Invalid("time"));
-        }
-        for ((on_deck, schedule), frame) in walkers.iter_mut().zip(schedules).zip(&self.frames) {
-            // A walker moving freely may lag by the jumps of the last step
-            // too: its schedule stands as at the step's start.
-            let stands_at = if on_deck.moves_freely() {
-                stepper.step_start()
-            } else {
-                node_time
-            };
-            if !lags_off_the_deck(frame, &self.deck, &schedule, stands_at) {
-                return Err(StateError::Invalid("walker schedule"));
-            }
-            on_deck.walker = schedule;
-        }
-        let mut ports = ports;
-        ports.update_effective(time, &self.deck, &self.coefficients);
-        self.walkers = walkers;
-        self.event_breaks.fill(f64::NAN);
-        // Every walker's share and crossings are found afresh from the
-        // restored schedules.
-        self.active.clear();
-        self.crossings.fill(Crossings::default());
-        self.ports = ports;
-        self.time = time;
-        self.stepper = stepper;
         Ok(())
     }
 }
