@@ -139,10 +139,12 @@ impl StepWeights {
         // are equally wide and their quadrature points equally far from
         // their ends: one set of impulse responses serves both, each
         // already times its quadrature weight and the gap.
+        let mirrored = |m: usize| m.min(count - m);
+        let gap_width = |m: usize| (nodes.theta[m] - nodes.theta[m - 1]) * width;
         let half = gaps.div_ceil(2);
         let mut impulses = vec![[0.0; 2]; half * points * modes];
-        for (m, responses) in impulses.chunks_exact_mut(points * modes).enumerate() {
-            let gap = (nodes.theta[m + 1] - nodes.theta[m]) * width;
+        for (m, responses) in (1..).zip(impulses.chunks_exact_mut(points * modes)) {
+            let gap = gap_width(m);
             for ((&x, &w), responses) in
                 (rule.points.iter().zip(&rule.weights)).zip(responses.chunks_exact_mut(modes))
             {
@@ -156,7 +158,7 @@ impl StepWeights {
         // m - 1 carried over the gap, plus the load over the gap.
         for m in 1..count {
             let end = nodes.theta[m] * width;
-            let gap = (nodes.theta[m.min(count - m)] - nodes.theta[m.min(count - m) - 1]) * width;
+            let gap = gap_width(mirrored(m));
             for oscillator in oscillators {
                 free.push(oscillator.free_propagator(end));
             }
@@ -173,7 +175,7 @@ impl StepWeights {
                     }
                 }
             }
-            let responses = &impulses[(m.min(count - m) - 1) * points * modes..][..points * modes];
+            let responses = &impulses[(mirrored(m) - 1) * points * modes..][..points * modes];
             let basis = &rule.basis[(m - 1) * points * count..][..points * count];
             for (responses, basis) in responses.chunks_exact(modes).zip(basis.chunks_exact(count)) {
                 for (k, &[g, g_dot]) in responses.iter().enumerate() {
