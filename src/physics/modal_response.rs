@@ -458,13 +458,12 @@ pub struct WeightCache {
 const CACHE_ENTRIES: usize = 8;
 
 impl WeightCache {
-    /// A cache for steps of the given interpolation `degrees`.
-    pub fn new(degrees: &[usize]) -> Self {
+    /// A cache for steps of the degrees of `gap_rules`, each with its
+    /// quadrature ([`GapRule::new`]).
+    pub fn new(gap_rules: Vec<(usize, Arc<GapRule>)>) -> Self {
         Self {
             entries: Vec::new(),
-            gap_rules: (degrees.iter())
-                .map(|&p| (p, Arc::new(GapRule::new(&LobattoNodes::new(p)))))
-                .collect(),
+            gap_rules,
         }
     }
 

@@ -44,8 +44,9 @@ use crate::physics::chebyshev::LobattoNodes;
 use crate::physics::coupled::ModeCoefficients;
 use crate::physics::error::SimError;
 use crate::physics::integrator::{Statistics, Taken};
-use crate::physics::modal_response::{EndResponse, Oscillator, WeightCache};
+use crate::physics::modal_response::{EndResponse, GapRule, Oscillator, WeightCache};
 use jumps::SwitchedLoad;
+use std::sync::{Arc, OnceLock};
 use trail::JumpTrail;
 
 mod jumps;
@@ -146,9 +147,9 @@ struct DenseStep {
 pub struct Stepper {
     oscillators: Vec<Oscillator>,
     /// The nodes of each degree of [`DEGREES`].
-    levels: Vec<LobattoNodes>,
+    levels: &'static [LobattoNodes],
     /// The response at a step's end to a jump, per degree.
-    end_responses: Vec<EndResponse>,
+    end_responses: &'static [EndResponse],
     tolerance: f64,
     max_step: f64,
     cache: WeightCache,
@@ -198,6 +199,32 @@ type Norm<'a> = dyn Fn(usize, f64, usize) -> f64 + 'a;
 /// at the attempted one), or `None` if the fixed point was not reached.
 type Errors = Option<[f64; LEVELS]>;
 
+/// What depends on the degrees alone: each one's nodes, the series of its
+/// jumps' responses and the quadrature of its weights. Made once per
+/// process and shared by every stepper: made per stepper, they took about
+/// 260 us, a ninth of a run of the paper's crossing.
+struct DegreeRules {
+    levels: Vec<LobattoNodes>,
+    end_responses: Vec<EndResponse>,
+    gap_rules: Vec<(usize, Arc<GapRule>)>,
+}
+
+impl DegreeRules {
+    fn shared() -> &'static DegreeRules {
+        static RULES: OnceLock<DegreeRules> = OnceLock::new();
+        RULES.get_or_init(|| {
+            let levels: Vec<_> = DEGREES.iter().map(|&p| LobattoNodes::new(p)).collect();
+            DegreeRules {
+                end_responses: levels.iter().map(EndResponse::new).collect(),
+                gap_rules: (levels.iter())
+                    .map(|nodes| (nodes.degree(), Arc::new(GapRule::new(nodes))))
+                    .collect(),
+                levels,
+            }
+        })
+    }
+}
+
 impl Stepper {
     /// The deck `modes` at rest at `t = 0`, controlled to `tolerance`.
     pub fn new(modes: &[ModeCoefficients], tolerance: f64) -> Self {
@@ -208,15 +235,14 @@ impl Stepper {
             .fold(0.0, f64::max);
         let n = modes.len();
         let count = DEGREE + 1;
+        let rules = DegreeRules::shared();
         Self {
             oscillators,
-            levels: DEGREES.iter().map(|&p| LobattoNodes::new(p)).collect(),
-            end_responses: (DEGREES.iter())
-                .map(|&p| EndResponse::new(&LobattoNodes::new(p)))
-                .collect(),
+            levels: &rules.levels,
+            end_responses: &rules.end_responses,
             tolerance,
             max_step: (MAX_PHASE / fastest).min(MAX_STEP),
-            cache: WeightCache::new(&DEGREES),
+            cache: WeightCache::new(rules.gap_rules.clone()),
             node_time: 0.0,
             node: vec![0.0; 2 * n],
             load: vec![0.0; n],
