@@ -4,7 +4,8 @@
 //! `cargo bench --bench crossings` prints, per gait: simulated seconds per
 //! wall-clock second (best of several repetitions, with and without reading
 //! all outputs at every communication point), integrator steps, rejected
-//! steps and right-hand-side evaluations, and the wall time per evaluation.
+//! steps and right-hand-side evaluations, and the wall time per evaluation;
+//! then what making an instance costs beside one crossing.
 
 use hsi_walker::physics::{BeamDeck, Gait, Simulation, SolverOptions, WalkerSetup};
 use std::hint::black_box;
@@ -62,11 +63,15 @@ fn main() {
         "{:<10} {:>8} {:>14} {:>14} {:>7} {:>6} {:>8} {:>9}",
         "gait", "sim s", "x real time", "x (+outputs)", "steps", "rej", "rhs", "ns/rhs"
     );
+    let mut moderate_crossing = 0.0;
     for (name, gait) in ["1 fast", "2 moderate", "3 slow"]
         .iter()
         .zip(Gait::PAPER_GAITS)
     {
         let (simulated, advance_only, sim) = crossing(gait, false);
+        if gait == Gait::PAPER_MODERATE {
+            moderate_crossing = advance_only;
+        }
         let (_, with_outputs, _) = crossing(gait, true);
         let stats = sim.statistics();
         println!(
@@ -81,6 +86,7 @@ fn main() {
             advance_only * 1e9 / stats.rhs_evaluations as f64,
         );
     }
+    instance_cost(moderate_crossing);
 
     // Work against accuracy: gait 2 at several tolerances, the error being the
     // largest deviation of eta_1..3 from a run at 1e-13, relative to each peak.
@@ -113,6 +119,27 @@ fn main() {
         );
     }
     step_size_limit();
+}
+
+/// The mean wall time of making a simulation of the paper's crossing
+/// (deck, walker and engine), against `crossing` seconds for running one:
+/// what a study of many short runs, or an FMU instantiated or reset for
+/// each, pays per run besides the integration.
+fn instance_cost(crossing: f64) {
+    const INSTANCES: u32 = 1000;
+    let start = Instant::now();
+    for _ in 0..INSTANCES {
+        black_box(paper_crossing(
+            Gait::PAPER_MODERATE,
+            SolverOptions::DEFAULT_TOLERANCE,
+        ));
+    }
+    let each = start.elapsed().as_secs_f64() / f64::from(INSTANCES);
+    println!(
+        "making an instance: {:.1} us, {:.2} % of gait 2's crossing",
+        each * 1e6,
+        100.0 * each / crossing
+    );
 }
 
 /// What limits the integrator's steps: the same 40 s with the gait's
