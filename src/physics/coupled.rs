@@ -49,13 +49,30 @@ impl ModeCoefficients {
     }
 }
 
-/// What eq. (14) gives besides `eta''`.
+/// What eq. (14) gives besides `eta''`, with the COM's position and
+/// velocity from the same reference and shapes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Contact {
     /// `f = -m x_m'' + m g`, eq. (9) (N).
     pub force: Vector3<f64>,
     /// `x_m''`, eq. (13).
     pub com_acceleration: Vector3<f64>,
+    /// `x_m`, eq. (6).
+    pub com_position: Vector3<f64>,
+    /// `x_m'`, eq. (10).
+    pub com_velocity: Vector3<f64>,
+}
+
+impl Contact {
+    /// A walker that follows its reference regardless of the deck.
+    pub fn of_reference(reference: &Reference, force: Vector3<f64>) -> Self {
+        Self {
+            force,
+            com_acceleration: Vector3::from(reference.acceleration),
+            com_position: Vector3::from(reference.position),
+            com_velocity: Vector3::from(reference.velocity),
+        }
+    }
 }
 
 /// `f_r` of eq. (13): the COM acceleration of eq. (11) without its
@@ -205,6 +222,8 @@ pub fn walking_accelerations(
     Some(Contact {
         force,
         com_acceleration,
+        com_position: com_position(reference, at_footprint, eta),
+        com_velocity: com_velocity(reference, at_footprint, eta, eta_dot),
     })
 }
 
@@ -222,15 +241,11 @@ pub fn moving_force_accelerations(
     eta_dot: &[f64],
     eta_ddot: &mut [f64],
 ) -> Contact {
-    let com_acceleration = Vector3::from(reference.acceleration);
-    let force = (gravity - com_acceleration) * mass;
+    let force = (gravity - Vector3::from(reference.acceleration)) * mass;
     for (k, mode) in modes.iter().enumerate() {
         eta_ddot[k] = mode.restoring(eta[k], eta_dot[k]) + influence[k].dot(&force);
     }
-    Contact {
-        force,
-        com_acceleration,
-    }
+    Contact::of_reference(reference, force)
 }
 
 /// Eq. (12) with no load: the deck before the walker starts.

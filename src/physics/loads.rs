@@ -15,8 +15,9 @@
 //! form of [`crate::physics::coupled`]; anything else by a dense solve.
 
 use crate::physics::coupled::{
-    convective_acceleration, free_accelerations, influence, moving_force_accelerations,
-    reference_acceleration, walking_accelerations, Contact, ModeCoefficients,
+    com_position, com_velocity, convective_acceleration, free_accelerations, influence,
+    moving_force_accelerations, reference_acceleration, walking_accelerations, Contact,
+    ModeCoefficients,
 };
 use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
 use crate::physics::error::SimError;
@@ -328,9 +329,16 @@ impl Loading<'_> {
             add_load(n, &walker.rows, &load, carried, at_footprint, matrix, rhs);
             implicit |= carried != 0.0;
             if let Some(report) = report.as_mut() {
-                report.contacts[j] = Contact {
-                    force: load,
-                    com_acceleration: force_free,
+                // With the interaction on, the force and COM acceleration
+                // follow from the solve below.
+                report.contacts[j] = if walker.interaction {
+                    Contact {
+                        com_position: com_position(&reference, at_footprint, eta),
+                        com_velocity: com_velocity(&reference, at_footprint, eta, eta_dot),
+                        ..Contact::default()
+                    }
+                } else {
+                    Contact::of_reference(&reference, load)
                 };
             }
         }
@@ -381,10 +389,8 @@ impl Loading<'_> {
                     if !walker.on_deck {
                         let reference = motion.reference(t);
                         let a = Vector3::from(reference.acceleration);
-                        report.contacts[j] = Contact {
-                            force: (walker.gravity - a) * walker.mass,
-                            com_acceleration: a,
-                        };
+                        let force = (walker.gravity - a) * walker.mass;
+                        report.contacts[j] = Contact::of_reference(&reference, force);
                     }
                     continue;
                 }
@@ -398,15 +404,19 @@ impl Loading<'_> {
                     (self.deck).evaluate_moving(footprint, heading, side, at_footprint);
                     reference_accelerations[j] =
                         reference_acceleration(&reference, at_footprint, eta, eta_dot);
+                    report.contacts[j] = Contact {
+                        com_position: com_position(&reference, at_footprint, eta),
+                        com_velocity: com_velocity(&reference, at_footprint, eta, eta_dot),
+                        ..Contact::default()
+                    };
                 }
                 let mut a = reference_accelerations[j];
                 for (shape, &eta_ddot_k) in at_footprint.iter().zip(eta_ddot.iter()) {
                     a += shape.value * eta_ddot_k;
                 }
-                report.contacts[j] = Contact {
-                    force: (walker.gravity - a) * walker.mass,
-                    com_acceleration: a,
-                };
+                let contact = &mut report.contacts[j];
+                contact.force = (walker.gravity - a) * walker.mass;
+                contact.com_acceleration = a;
             }
         }
         Ok(())

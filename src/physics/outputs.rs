@@ -1,7 +1,7 @@
 //! What the engine reports at the current instant: a walker's outputs
 //! (eqs. 6, 9-11) and the deck's with its ports, all in the deck frame.
 
-use crate::physics::coupled::{com_position, com_velocity, convective_acceleration};
+use crate::physics::coupled::convective_acceleration;
 use crate::physics::deck::ModeSample;
 use crate::physics::engine::{Engine, Instant};
 use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
@@ -54,24 +54,17 @@ pub fn walker_outputs(engine: &Engine, instant: &Instant, j: usize) -> Outputs {
     if !walker.started {
         outputs.com_position = frame.reference(step.reference(step.start_time)).position;
     } else {
+        // The contact holds the COM's motion from the reference and shapes
+        // its load was evaluated with (on a kink, the side the footprint
+        // heads into, as for `eta''`).
         let shapes = engine.deck().shapes();
-        let reference = frame.reference(step.reference(instant.time));
         outputs.on_deck = shapes.contains(contact_point[0], contact_point[1]);
         if outputs.on_deck {
             outputs.contact_force = contact.force.into();
         }
-        if engine.walkers()[j].setup.interaction {
-            let [x, y] = reference.footprint();
-            let mut at_footprint = vec![ModeSample::default(); eta.len()];
-            shapes.evaluate(x, y, &mut at_footprint);
-            outputs.com_position = com_position(&reference, &at_footprint, &eta).into();
-            outputs.com_velocity = com_velocity(&reference, &at_footprint, &eta, &eta_dot).into();
-            outputs.com_acceleration = contact.com_acceleration.into();
-        } else {
-            outputs.com_position = reference.position;
-            outputs.com_velocity = reference.velocity;
-            outputs.com_acceleration = reference.acceleration;
-        }
+        outputs.com_position = contact.com_position.into();
+        outputs.com_velocity = contact.com_velocity.into();
+        outputs.com_acceleration = contact.com_acceleration.into();
     }
     outputs.eta = eta;
     outputs.eta_dot = eta_dot;

@@ -88,9 +88,12 @@ impl Engine {
             .is_err()
         {
             eta_ddot.fill(f64::NAN);
+            let unknown = Vector3::repeat(f64::NAN);
             contacts.fill(Contact {
-                force: Vector3::repeat(f64::NAN),
-                com_acceleration: Vector3::repeat(f64::NAN),
+                force: unknown,
+                com_acceleration: unknown,
+                com_position: unknown,
+                com_velocity: unknown,
             });
         }
         (eta_ddot, contacts, port_forces)
