@@ -452,7 +452,7 @@ fn dot_pair((a, b): (&[f64], &[f64]), x: &[f64]) -> (f64, f64) {
 pub struct WeightCache {
     entries: Vec<Arc<StepWeights>>,
     /// Per degree, the quadrature of its weights.
-    gap_rules: Vec<(usize, Arc<GapRule>)>,
+    gap_rules: &'static [(usize, GapRule)],
 }
 
 const CACHE_ENTRIES: usize = 8;
@@ -460,7 +460,7 @@ const CACHE_ENTRIES: usize = 8;
 impl WeightCache {
     /// A cache for steps of the degrees of `gap_rules`, each with its
     /// quadrature ([`GapRule::new`]).
-    pub fn new(gap_rules: Vec<(usize, Arc<GapRule>)>) -> Self {
+    pub fn new(gap_rules: &'static [(usize, GapRule)]) -> Self {
         Self {
             entries: Vec::new(),
             gap_rules,

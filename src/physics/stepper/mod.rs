@@ -46,7 +46,7 @@ use crate::physics::error::SimError;
 use crate::physics::integrator::{Statistics, Taken};
 use crate::physics::modal_response::{EndResponse, GapRule, Oscillator, WeightCache};
 use jumps::SwitchedLoad;
-use std::sync::{Arc, OnceLock};
+use std::sync::OnceLock;
 use trail::JumpTrail;
 
 mod jumps;
@@ -206,7 +206,7 @@ type Errors = Option<[f64; LEVELS]>;
 struct DegreeRules {
     levels: Vec<LobattoNodes>,
     end_responses: Vec<EndResponse>,
-    gap_rules: Vec<(usize, Arc<GapRule>)>,
+    gap_rules: Vec<(usize, GapRule)>,
 }
 
 impl DegreeRules {
@@ -217,7 +217,7 @@ impl DegreeRules {
             DegreeRules {
                 end_responses: levels.iter().map(EndResponse::new).collect(),
                 gap_rules: (levels.iter())
-                    .map(|nodes| (nodes.degree(), Arc::new(GapRule::new(nodes))))
+                    .map(|nodes| (nodes.degree(), GapRule::new(nodes)))
                     .collect(),
                 levels,
             }
@@ -242,7 +242,7 @@ impl Stepper {
             end_responses: &rules.end_responses,
             tolerance,
             max_step: (MAX_PHASE / fastest).min(MAX_STEP),
-            cache: WeightCache::new(rules.gap_rules.clone()),
+            cache: WeightCache::new(&rules.gap_rules),
             node_time: 0.0,
             node: vec![0.0; 2 * n],
             load: vec![0.0; n],
