@@ -64,6 +64,21 @@ pub struct Contact {
 }
 
 impl Contact {
+    /// The position and velocity of a COM riding on the deck under its
+    /// footprint; the force and acceleration are left to the solve.
+    pub fn riding(
+        reference: &Reference,
+        at_footprint: &[ModeSample],
+        eta: &[f64],
+        eta_dot: &[f64],
+    ) -> Self {
+        Self {
+            com_position: com_position(reference, at_footprint, eta),
+            com_velocity: com_velocity(reference, at_footprint, eta, eta_dot),
+            ..Self::default()
+        }
+    }
+
     /// A walker that follows its reference regardless of the deck.
     pub fn of_reference(reference: &Reference, force: Vector3<f64>) -> Self {
         Self {

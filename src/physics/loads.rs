@@ -15,9 +15,8 @@
 //! form of [`crate::physics::coupled`]; anything else by a dense solve.
 
 use crate::physics::coupled::{
-    com_position, com_velocity, convective_acceleration, free_accelerations, influence,
-    moving_force_accelerations, reference_acceleration, walking_accelerations, Contact,
-    ModeCoefficients,
+    convective_acceleration, free_accelerations, influence, moving_force_accelerations,
+    reference_acceleration, walking_accelerations, Contact, ModeCoefficients,
 };
 use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
 use crate::physics::error::SimError;
@@ -332,11 +331,7 @@ impl Loading<'_> {
                 // With the interaction on, the force and COM acceleration
                 // follow from the solve below.
                 report.contacts[j] = if walker.interaction {
-                    Contact {
-                        com_position: com_position(&reference, at_footprint, eta),
-                        com_velocity: com_velocity(&reference, at_footprint, eta, eta_dot),
-                        ..Contact::default()
-                    }
+                    Contact::riding(&reference, at_footprint, eta, eta_dot)
                 } else {
                     Contact::of_reference(&reference, load)
                 };
@@ -404,11 +399,7 @@ impl Loading<'_> {
                     (self.deck).evaluate_moving(footprint, heading, side, at_footprint);
                     reference_accelerations[j] =
                         reference_acceleration(&reference, at_footprint, eta, eta_dot);
-                    report.contacts[j] = Contact {
-                        com_position: com_position(&reference, at_footprint, eta),
-                        com_velocity: com_velocity(&reference, at_footprint, eta, eta_dot),
-                        ..Contact::default()
-                    };
+                    report.contacts[j] = Contact::riding(&reference, at_footprint, eta, eta_dot);
                 }
                 let mut a = reference_accelerations[j];
                 for (shape, &eta_ddot_k) in at_footprint.iter().zip(eta_ddot.iter()) {
