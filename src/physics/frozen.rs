@@ -118,13 +118,16 @@ impl Carried {
         used
     }
 
-    /// Column `j`'s shape value, `c_k` and `d_k` for mode `k`.
-    fn set(&mut self, n: usize, j: usize, k: usize, shape: f64, (of_eta, of_rate): (f64, f64)) {
-        self.shapes[j * n + k] = shape;
-        self.coefficients[2 * j * n + k] = of_eta;
-        self.coefficients[(2 * j + 1) * n + k] = of_rate;
+    /// Column `j`'s shape values, `c_k` and `d_k`, one per mode, to fill.
+    fn column_mut(&mut self, n: usize, j: usize) -> impl Iterator<Item = ColumnEntry<'_>> {
+        let (of_eta, of_rate) = self.coefficients[2 * j * n..][..2 * n].split_at_mut(n);
+        let shapes = self.shapes[j * n..][..n].iter_mut();
+        shapes.zip(of_eta.iter_mut().zip(of_rate))
     }
 }
+
+/// Where mode `k` of a column keeps its shape value, `c_k` and `d_k`.
+type ColumnEntry<'a> = (&'a mut f64, (&'a mut f64, &'a mut f64));
 
 /// The columns an entry adds ([`Carried::push`]): `first..first + len`,
 /// column `first + j` for component `component[j]` of its force.
@@ -197,15 +200,14 @@ fn state_coefficients(
     )
 }
 
-/// Component `i` of [`state_coefficients`], alone.
+/// Component `i` of [`state_coefficients`], alone, for a footprint moving
+/// at `v` with acceleration `a`.
 fn component_coefficients(
-    reference: &Reference,
+    (v, a): (Vector2<f64>, Vector2<f64>),
     sample: &ModeSample,
     mode: &ModeCoefficients,
     i: usize,
 ) -> (f64, f64) {
-    let v = Vector2::from(reference.footprint_velocity());
-    let a = Vector2::from(reference.footprint_acceleration());
     let gradient = sample.gradient.row(i);
     let curvature = v.dot(&(sample.hessian[i] * v));
     (
@@ -297,11 +299,17 @@ impl Loading<'_> {
             let samples = scratch.samples();
             let heading = reference.footprint_velocity()[0];
             (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
+            let motion = (
+                Vector2::from(reference.footprint_velocity()),
+                Vector2::from(reference.footprint_acceleration()),
+            );
             for (j, &i) in columns.components().iter().enumerate() {
-                let modes = samples.iter().zip(self.coefficients).enumerate();
-                for (k, (sample, mode)) in modes {
-                    let coefficients = component_coefficients(&reference, sample, mode, i);
-                    carried.set(n, columns.first + j, k, sample.value[i], coefficients);
+                let modes = samples.iter().zip(self.coefficients);
+                for ((sample, mode), (shape, (of_eta, of_rate))) in
+                    modes.zip(carried.column_mut(n, columns.first + j))
+                {
+                    *shape = sample.value[i];
+                    (*of_eta, *of_rate) = component_coefficients(motion, sample, mode, i);
                 }
             }
         }
@@ -311,11 +319,16 @@ impl Loading<'_> {
             }
             let columns = carried.push(n, |k| person.rows[k] * person.mass);
             for (j, &i) in columns.components().iter().enumerate() {
-                let modes = person.at_point.iter().zip(self.coefficients).enumerate();
-                for (k, (sample, mode)) in modes {
+                let modes = person.at_point.iter().zip(self.coefficients);
+                for ((sample, mode), (shape, (of_eta, of_rate))) in
+                    modes.zip(carried.column_mut(n, columns.first + j))
+                {
                     let value = sample.value[i];
-                    let coefficients = (-value * mode.omega_squared, -value * mode.two_zeta_omega);
-                    carried.set(n, columns.first + j, k, value, coefficients);
+                    (*shape, *of_eta, *of_rate) = (
+                        value,
+                        -value * mode.omega_squared,
+                        -value * mode.two_zeta_omega,
+                    );
                 }
             }
         }
@@ -355,8 +368,9 @@ impl Loading<'_> {
                             let (u_0, u_1, u_2) = (u(0), u(1), u(2));
                             for (k, row) in rows {
                                 let (a, b, c) = (u_0[k], u_1[k], u_2[k]);
-                                for (l, entry) in row.iter_mut().enumerate() {
-                                    *entry += a * phi_0[l] + b * phi_1[l] + c * phi_2[l];
+                                let columns = phi_0.iter().zip(phi_1).zip(phi_2);
+                                for (entry, ((p_0, p_1), p_2)) in row.iter_mut().zip(columns) {
+                                    *entry += a * p_0 + b * p_1 + c * p_2;
                                 }
                             }
                         }
@@ -364,8 +378,10 @@ impl Loading<'_> {
                             let (phi_0, phi_1, u_0, u_1) = (phi(0), phi(1), u(0), u(1));
                             for (k, row) in rows {
                                 let (a, b) = (u_0[k], u_1[k]);
-                                for (l, entry) in row.iter_mut().enumerate() {
-                                    *entry += a * phi_0[l] + b * phi_1[l];
+                                for (entry, (p_0, p_1)) in
+                                    row.iter_mut().zip(phi_0.iter().zip(phi_1))
+                                {
+                                    *entry += a * p_0 + b * p_1;
                                 }
                             }
                         }
@@ -446,14 +462,15 @@ impl Loading<'_> {
                     match entry.len {
                         3 => {
                             let (u_0, u_1, u_2) = (column(0), column(1), column(2));
-                            for k in 0..n {
-                                u[k] -= u_0[k] * w[0] + u_1[k] * w[1] + u_2[k] * w[2];
+                            let columns = u_0.iter().zip(u_1).zip(u_2);
+                            for (u, ((c_0, c_1), c_2)) in u.iter_mut().zip(columns) {
+                                *u -= c_0 * w[0] + c_1 * w[1] + c_2 * w[2];
                             }
                         }
                         2 => {
                             let (u_0, u_1) = (column(0), column(1));
-                            for k in 0..n {
-                                u[k] -= u_0[k] * w[0] + u_1[k] * w[1];
+                            for (u, (c_0, c_1)) in u.iter_mut().zip(u_0.iter().zip(u_1)) {
+                                *u -= c_0 * w[0] + c_1 * w[1];
                             }
                         }
                         1 => {
