@@ -90,18 +90,14 @@ impl Carried {
         self.columns = 0;
     }
 
-    /// One more entry on `n` modes whose column of `U` is `pushed(k)` for
-    /// mode `k`: the columns it adds, each with its component. The caller
-    /// fills their shapes and coefficients.
-    fn push(&mut self, n: usize, pushed: impl Fn(usize) -> Vector3<f64>) -> Columns {
-        let mut used = Columns::default();
-        for i in 0..3 {
-            if (0..n).any(|k| pushed(k)[i] != 0.0) {
-                used.component[used.len] = i;
-                used.len += 1;
-            }
-        }
-        used.first = self.columns;
+    /// One more entry on `n` modes with the columns of `U` of `pushed`:
+    /// the columns it adds, each with its component. The caller fills
+    /// their shapes and coefficients.
+    fn push(&mut self, n: usize, pushed: &PushedColumns) -> Columns {
+        let used = Columns {
+            first: self.columns,
+            ..pushed.columns
+        };
         self.columns += used.len;
         grow(&mut self.shapes, self.columns * n, 0.0);
         grow(&mut self.coefficients, 2 * self.columns * n, 0.0);
@@ -109,12 +105,7 @@ impl Carried {
         grow(&mut self.entries, self.count + 1, Columns::default());
         self.entries[self.count] = used;
         self.count += 1;
-        for (j, &i) in used.components().iter().enumerate() {
-            let column = &mut self.pushed[(used.first + j) * n..][..n];
-            for (k, value) in column.iter_mut().enumerate() {
-                *value = pushed(k)[i];
-            }
-        }
+        self.pushed[used.first * n..][..used.len * n].copy_from_slice(&pushed.values);
         used
     }
 
@@ -123,6 +114,41 @@ impl Carried {
         let (of_eta, of_rate) = self.coefficients[2 * j * n..][..2 * n].split_at_mut(n);
         let shapes = self.shapes[j * n..][..n].iter_mut();
         shapes.zip(of_eta.iter_mut().zip(of_rate))
+    }
+}
+
+/// The columns of `U` of one walker in one step, or of one person
+/// standing: `m B`, component by component, for the components in which
+/// it is not zero for some mode (see [`Carried`]). Made when the share is.
+#[derive(Clone, Debug, Default)]
+pub struct PushedColumns {
+    /// The components kept (`first` unused).
+    columns: Columns,
+    /// Component `columns.component[j]` of `m B_k` at `j n + k`.
+    values: Vec<f64>,
+}
+
+impl PushedColumns {
+    /// The columns of `mass` times `rows`, one row of `B` per mode.
+    pub fn new(rows: &[Vector3<f64>], mass: f64) -> Self {
+        let mut pushed = Self::default();
+        pushed.set(rows, mass);
+        pushed
+    }
+
+    /// Remakes these columns for `mass` times `rows`, in place.
+    pub fn set(&mut self, rows: &[Vector3<f64>], mass: f64) {
+        self.columns = Columns::default();
+        for i in 0..3 {
+            if rows.iter().any(|row| row[i] * mass != 0.0) {
+                self.columns.component[self.columns.len] = i;
+                self.columns.len += 1;
+            }
+        }
+        self.values.clear();
+        for &i in self.columns.components() {
+            self.values.extend(rows.iter().map(|row| row[i] * mass));
+        }
     }
 }
 
@@ -295,7 +321,7 @@ impl Loading<'_> {
             if !(walker.interaction && walker.mass != 0.0) {
                 continue;
             }
-            let columns = carried.push(n, |k| walker.rows[k] * walker.mass);
+            let columns = carried.push(n, &walker.pushed);
             let samples = scratch.samples();
             let heading = reference.footprint_velocity()[0];
             (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
@@ -317,7 +343,7 @@ impl Loading<'_> {
             for (u, row) in frozen.constant.iter_mut().zip(&person.rows) {
                 *u += row.dot(&person.weight);
             }
-            let columns = carried.push(n, |k| person.rows[k] * person.mass);
+            let columns = carried.push(n, &person.pushed);
             for (j, &i) in columns.components().iter().enumerate() {
                 let modes = person.at_point.iter().zip(self.coefficients);
                 for ((sample, mode), (shape, (of_eta, of_rate))) in

@@ -20,6 +20,7 @@ use crate::physics::coupled::{
 };
 use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
 use crate::physics::error::SimError;
+use crate::physics::frozen::PushedColumns;
 use crate::physics::heading::{HeadedMotion, WalkerFrame};
 use crate::physics::ports::Ports;
 use crate::physics::solve::solve_in_place;
@@ -43,6 +44,8 @@ pub struct ActiveWalker {
     pub gravity: Vector3<f64>,
     /// Rows of `B_j` at the stance foot (zero before the start).
     pub rows: Vec<Vector3<f64>>,
+    /// `m_j B_j` as the columns of `U` it adds to the many-walker system.
+    pub pushed: PushedColumns,
     /// The schedule this share was last made for: an update with the same
     /// schedule and mass changes nothing and is skipped.
     schedule: Option<Walker>,
@@ -68,6 +71,7 @@ impl ActiveWalker {
             interaction: setup.interaction,
             gravity: Vector3::new(0.0, 0.0, -setup.gravity),
             rows: vec![Vector3::zeros(); coefficients.len()],
+            pushed: PushedColumns::default(),
             schedule: None,
         };
         active.update(walker, mass, deck, coefficients, at_foot);
@@ -102,6 +106,7 @@ impl ActiveWalker {
             }
             self.motion = Some(self.frame.motion(&step));
         }
+        self.pushed.set(&self.rows, mass);
     }
 
     /// Whether this is the share [`ActiveWalker::update`] would make for

@@ -9,6 +9,7 @@
 use crate::physics::coupled::{influence, ModeCoefficients};
 use crate::physics::deck::{ModalDeck, ModeSample};
 use crate::physics::error::ParamError;
+use crate::physics::frozen::PushedColumns;
 use crate::physics::walker::StandingPerson;
 use nalgebra::Vector3;
 
@@ -23,6 +24,8 @@ pub struct StandingLoad {
     pub at_point: Vec<ModeSample>,
     /// Rows of `B = diag(1/M_k) Phi(p)^T`.
     pub rows: Vec<Vector3<f64>>,
+    /// `m B` as the columns of `U` it adds to the many-walker system.
+    pub pushed: PushedColumns,
 }
 
 impl StandingLoad {
@@ -70,6 +73,7 @@ impl StandingLoad {
             mass: person.mass,
             weight: Vector3::new(0.0, 0.0, -gravity * person.mass),
             at_point,
+            pushed: PushedColumns::new(&rows, person.mass),
             rows,
         })
     }
