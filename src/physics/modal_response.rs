@@ -75,6 +75,10 @@ pub struct StepWeights {
     /// on `eta_k'` at `theta_m h` of a unit load of mode `k` at node `i`.
     on_value: Vec<f64>,
     on_rate: Vec<f64>,
+    /// `[(m - 1) * modes + k]`: the effect on `eta_k` and on `eta_k'` at
+    /// `theta_m h` of a unit load of mode `k` held over the step (the sums
+    /// of the rows of `on_value` and `on_rate`).
+    held: Vec<[f64; 2]>,
 }
 
 /// Gauss-Legendre points per gap between two nodes: the gaps are at most
@@ -187,6 +191,12 @@ impl StepWeights {
                 }
             }
         }
+        let held = (forced.chunks_exact(count))
+            .map(|row| {
+                let sum = |part: usize| row.iter().map(|w| w[part]).sum();
+                [sum(0), sum(1)]
+            })
+            .collect();
         Self {
             width,
             modes,
@@ -194,6 +204,7 @@ impl StepWeights {
             free,
             on_value: forced.iter().map(|w| w[0]).collect(),
             on_rate: forced.iter().map(|w| w[1]).collect(),
+            held,
         }
     }
 
@@ -219,6 +230,21 @@ impl StepWeights {
 }
 
 impl StepWeights {
+    /// [`StepWeights::state_at_node`] for a load held at `load` (one value
+    /// per mode) over the whole step.
+    pub fn held_state_at_node(&self, m: usize, start: &[f64], load: &[f64], out: &mut [f64]) {
+        let n = self.modes;
+        let rows = (m - 1) * n..m * n;
+        let (eta, eta_dot) = out.split_at_mut(n);
+        let columns = (self.free[rows.clone()].iter())
+            .zip(&self.held[rows])
+            .zip(load);
+        for (k, ((e, [on_value, on_rate]), u)) in columns.enumerate() {
+            eta[k] = e[0] * start[k] + e[1] * start[n + k] + on_value * u;
+            eta_dot[k] = e[2] * start[k] + e[3] * start[n + k] + on_rate * u;
+        }
+    }
+
     /// The part of `state` (at node `m >= 1`) the loads caused: `state`
     /// less the free vibration from `start`, into `out`.
     pub fn forced_part(&self, m: usize, start: &[f64], state: &[f64], out: &mut [f64]) {

@@ -534,14 +534,11 @@ impl Stepper {
                 forcing.prepare(m * stride, t0 + theta * width)?;
             }
             states[..dim].copy_from_slice(&self.node);
-            for m in 0..count {
-                loads[m * n..(m + 1) * n].copy_from_slice(&self.load);
-            }
+            loads[..n].copy_from_slice(&self.load);
             // First guess: the load held at its value at the node.
-            transpose(&loads[..count * n], n, &mut self.loads_by_mode);
             for m in 1..count {
                 let state = &mut states[m * dim..(m + 1) * dim];
-                weights.state_at_node(m, &self.node, &self.loads_by_mode, state);
+                weights.held_state_at_node(m, &self.node, &self.load, state);
             }
             // A first pass with every load at the first guess of its state:
             // it is the whole answer when the loads do not depend on the
