@@ -527,6 +527,7 @@ impl Stepper {
                     }
                 }
                 forcing.load(m * stride, guess, &mut loads[m * n..(m + 1) * n])?;
+                states[m * dim..(m + 1) * dim].copy_from_slice(guess);
                 *evaluations += 1;
             }
         } else {
@@ -549,21 +550,38 @@ impl Stepper {
                 *evaluations += 1;
             }
         }
-        transpose(&loads[..count * n], n, &mut self.loads_by_mode);
-        for m in 1..count {
-            let state = &mut states[m * dim..(m + 1) * dim];
-            weights.state_at_node(m, &self.node, &self.loads_by_mode, state);
-        }
         let tolerance = self.tolerance;
         let floor = tolerance * ABSOLUTE_ERROR_FLOOR;
         for (j, inverse) in self.inverse_scale.iter_mut().enumerate() {
             *inverse = 1.0 / (floor + tolerance * self.node[j].abs().max(self.peaks[j]));
         }
-        let mut converged = !forcing.depends_on_state();
+        // Every state from the loads, and the largest change of a node's
+        // state in units of the error scale.
+        let mut states_from_loads = |loads: &[f64], states: &mut Vec<f64>, next: &mut Vec<f64>| {
+            transpose(&loads[..count * n], n, &mut self.loads_by_mode);
+            next[..dim].copy_from_slice(&self.node);
+            let mut change = 0.0f64;
+            for m in 1..count {
+                let state = &mut next[m * dim..(m + 1) * dim];
+                weights.state_at_node(m, &self.node, &self.loads_by_mode, state);
+                let previous = &states[m * dim..(m + 1) * dim];
+                for ((new, old), inverse) in state.iter().zip(previous).zip(&self.inverse_scale) {
+                    change = change.max((new - old).abs() * inverse);
+                }
+            }
+            std::mem::swap(states, next);
+            if change.is_finite() {
+                Ok(change)
+            } else {
+                Err(SimError::NonFinite { time: t0 })
+            }
+        };
+        // The first pass is the first sweep of the iteration, from the guess.
+        let mut last_change =
+            states_from_loads(&self.loads, &mut self.states, &mut self.next_states)?;
+        let mut converged = !forcing.depends_on_state() || last_change == 0.0;
         // Otherwise iterate: every load at its node's state, then every
         // state from the loads, until the states settle.
-        self.next_states[..dim].copy_from_slice(&self.node);
-        let mut last_change = f64::INFINITY;
         for _ in 0..MAX_ITERATIONS {
             if converged {
                 break;
@@ -573,27 +591,12 @@ impl Stepper {
                 forcing.load(m * stride, state, &mut self.loads[m * n..(m + 1) * n])?;
                 *evaluations += 1;
             }
-            transpose(&self.loads[..count * n], n, &mut self.loads_by_mode);
-            let mut change = 0.0f64;
-            for m in 1..count {
-                let state = &mut self.next_states[m * dim..(m + 1) * dim];
-                weights.state_at_node(m, &self.node, &self.loads_by_mode, state);
-                let previous = &self.states[m * dim..(m + 1) * dim];
-                for ((new, old), inverse) in state.iter().zip(previous).zip(&self.inverse_scale) {
-                    change = change.max((new - old).abs() * inverse);
-                }
-            }
-            std::mem::swap(&mut self.states, &mut self.next_states);
-            if !change.is_finite() {
-                return Err(SimError::NonFinite { time: t0 });
-            }
+            let change = states_from_loads(&self.loads, &mut self.states, &mut self.next_states)?;
             // The sweeps contract by about `rate`: what is left after this
             // one is about `change rate / (1 - rate)`.
             let rate = change / last_change;
             converged = change == 0.0
-                || (last_change.is_finite()
-                    && rate < 0.5
-                    && change * rate / (1.0 - rate) <= FIXED_POINT_FRACTION);
+                || (rate < 0.5 && change * rate / (1.0 - rate) <= FIXED_POINT_FRACTION);
             last_change = change;
         }
         if !converged {
