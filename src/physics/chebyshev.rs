@@ -70,12 +70,14 @@ impl LobattoNodes {
             out[i] = 1.0;
             return;
         }
-        let mut total = 0.0;
+        // The quotients apart from their sum, so that they are divided two
+        // at a time.
         for ((value, &node), &weight) in out.iter_mut().zip(&self.theta).zip(&self.barycentric) {
             *value = weight / (theta - node);
-            total += *value;
         }
-        out.iter_mut().for_each(|value| *value /= total);
+        let total = out.iter().fold(0.0, |total, value| total + value);
+        let scale = 1.0 / total;
+        out.iter_mut().for_each(|value| *value *= scale);
     }
 
     /// The error of the interpolant through `values` (one value per node,

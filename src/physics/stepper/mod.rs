@@ -705,8 +705,8 @@ impl Stepper {
             }
             1
         };
-        for (i, l) in basis.iter().enumerate().skip(first) {
-            let forced = &self.dense.states[i * dim..(i + 1) * dim];
+        let nodes = basis.iter().zip(self.dense.states.chunks_exact(dim));
+        for (l, forced) in nodes.skip(first) {
             for (value, s) in y.iter_mut().zip(forced) {
                 *value += l * s;
             }
