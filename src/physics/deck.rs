@@ -136,13 +136,18 @@ impl ModalDeck {
             KinkSide::Ahead => heading.signum(),
             KinkSide::Behind => -heading.signum(),
         };
-        let x = match self.kinks.iter().find(|&&kink| {
-            towards != 0.0 && heading != 0.0 && (x - kink).abs() <= ON_KINK * kink.abs().max(1.0)
-        }) {
-            Some(&kink) => kink + towards * 4.0 * f64::EPSILON * kink.abs().max(1.0),
+        let x = match self.kink_under(x, heading).filter(|_| towards != 0.0) {
+            Some(kink) => kink + towards * 4.0 * f64::EPSILON * kink.abs().max(1.0),
             None => x,
         };
         self.shapes.evaluate(x, y, out);
+    }
+
+    /// The kink under a footprint at `x` moving along `x` at `heading`, if
+    /// any: only there does [`ModalDeck::evaluate_moving`] depend on the side.
+    pub fn kink_under(&self, x: f64, heading: f64) -> Option<f64> {
+        let on = |kink: f64| (x - kink).abs() <= ON_KINK * kink.abs().max(1.0);
+        (self.kinks.iter().copied()).find(|&kink| heading != 0.0 && on(kink))
     }
 
     pub fn mode_count(&self) -> usize {

@@ -30,7 +30,7 @@
 use crate::physics::coupled::{influence, ModeCoefficients};
 use crate::physics::deck::{KinkSide, ModalDeck, ModeSample};
 use crate::physics::error::{ParamError, SimError};
-use crate::physics::frozen::FrozenLoad;
+use crate::physics::frozen::{FrozenLoad, Reuse};
 use crate::physics::gait::Gait;
 use crate::physics::heading::WalkerFrame;
 use crate::physics::integrator::{SolverOptions, Statistics};
@@ -99,8 +99,28 @@ impl Forcing for StepLoads<'_> {
             DEGREE => KinkSide::Behind,
             _ => KinkSide::Either,
         };
-        self.loading
-            .freeze(t, side, &mut self.nodes[node], self.scratch)
+        // The first node is frozen afresh after a break, at the instant of
+        // the last step's last: the walkers the break left alone are
+        // taken over from there.
+        let (first, rest) = self.nodes.split_at_mut(1);
+        let (frozen, reuse) = match node {
+            0 => (
+                &mut first[0],
+                Reuse {
+                    from: rest.last(),
+                    keep: false,
+                },
+            ),
+            DEGREE => (
+                &mut rest[DEGREE - 1],
+                Reuse {
+                    from: None,
+                    keep: true,
+                },
+            ),
+            _ => (&mut rest[node - 1], Reuse::default()),
+        };
+        self.loading.freeze(t, side, frozen, reuse, self.scratch)
     }
 
     fn load(&mut self, node: usize, y: &[f64], u: &mut [f64]) -> Result<(), SimError> {

@@ -36,7 +36,7 @@ use crate::physics::coupled::{added_mass_coupling, convective_coefficients, Mode
 use crate::physics::deck::{KinkSide, ModeSample};
 use crate::physics::error::SimError;
 use crate::physics::gait::Reference;
-use crate::physics::loads::{Loading, Scratch};
+use crate::physics::loads::{ActiveWalker, Loading, Scratch, ShareKey};
 use crate::physics::solve::Lu;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -60,6 +60,45 @@ pub struct FrozenLoad {
     solver: Solver,
     /// The factors of `I + U V^T` (dense) or `I + V^T U` (Woodbury).
     factors: Lu,
+    /// Each walker's own part, where a later node may take it over.
+    kept: Kept,
+}
+
+/// Each walker's own part of a node with many walkers, kept for the
+/// first node of the next step: the engine freezes the same instant again
+/// after a break, though only the walkers the break concerns have changed.
+/// A part depends on the instant and on the walker's share alone (and on
+/// the side of a kink the footprint is on, if it is on one), so a part
+/// taken over is the part a fresh freeze would make, to the bit.
+#[derive(Clone, Debug, Default)]
+struct Kept {
+    /// Whether the parts below are this node's.
+    valid: bool,
+    /// Walker `j`'s part, `None` if it does not load the deck.
+    walkers: Vec<Option<KeptWalker>>,
+    /// Walker `j`'s term of the constant load at `[j n..(j + 1) n]`.
+    constants: Vec<f64>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct KeptWalker {
+    /// The share the part was made from.
+    key: ShareKey,
+    /// The part's entry in `carried`, if it adds columns.
+    entry: Option<usize>,
+    /// Whether the side of a kink did not matter (the footprint was on
+    /// none, or the part has no shapes).
+    side_free: bool,
+}
+
+/// What a node's freeze may take over from an earlier node, and whether
+/// it keeps its own walkers' parts for a later one.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Reuse<'a> {
+    /// A node frozen before, possibly at the same instant.
+    pub from: Option<&'a FrozenLoad>,
+    /// Keep this node's parts.
+    pub keep: bool,
 }
 
 /// The walkers and standing people whose mass the deck carries, at one
@@ -107,6 +146,15 @@ impl Carried {
         self.count += 1;
         self.pushed[used.first * n..][..used.len * n].copy_from_slice(&pushed.values);
         used
+    }
+
+    /// The columns from `first` on get the shape values, `c_k` and `d_k`
+    /// of the columns `from` of `source`.
+    fn copy_columns(&mut self, n: usize, first: usize, source: &Carried, from: Columns) {
+        let (from, len) = (from.first, from.len);
+        self.shapes[first * n..][..len * n].copy_from_slice(&source.shapes[from * n..][..len * n]);
+        self.coefficients[2 * first * n..][..2 * len * n]
+            .copy_from_slice(&source.coefficients[2 * from * n..][..2 * len * n]);
     }
 
     /// Column `j`'s shape values, `c_k` and `d_k`, one per mode, to fill.
@@ -242,25 +290,35 @@ fn component_coefficients(
     )
 }
 
+impl FrozenLoad {
+    /// Drops the walkers' parts this node keeps: no later node takes them over.
+    pub fn forget(&mut self) {
+        self.kept.valid = false;
+    }
+}
+
 impl Loading<'_> {
-    /// Evaluates at `t` what of the load does not depend on the state.
+    /// Evaluates at `t` what of the load does not depend on the state,
+    /// taking over what `reuse.from` holds of it at the same instant.
     pub fn freeze(
         &self,
         t: f64,
         side: KinkSide,
         frozen: &mut FrozenLoad,
+        reuse: Reuse<'_>,
         scratch: &mut Scratch,
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
         frozen.time = t;
         frozen.side = side;
         frozen.constant.resize(n, 0.0);
+        frozen.kept.valid = false;
         if !self.ports.is_empty() {
             frozen.kind = Kind::Whole;
             return Ok(());
         }
         if !self.one_walker_alone() {
-            return self.freeze_walkers(t, side, frozen, scratch);
+            return self.freeze_walkers(t, side, frozen, reuse, scratch);
         }
         let walker = &self.walkers[0];
         frozen.kind = Kind::Constant;
@@ -297,48 +355,106 @@ impl Loading<'_> {
         Ok(())
     }
 
+    /// The columns of walker `walker` moving as `reference`, pushed onto
+    /// `carried`: its entry there, and whether the side of a kink did not
+    /// matter (its footprint is on none).
+    fn carry(
+        &self,
+        walker: &ActiveWalker,
+        reference: &Reference,
+        side: KinkSide,
+        carried: &mut Carried,
+        scratch: &mut Scratch,
+    ) -> (Option<usize>, bool) {
+        let n = self.coefficients.len();
+        let columns = carried.push(n, &walker.pushed);
+        let samples = scratch.samples();
+        let heading = reference.footprint_velocity()[0];
+        (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
+        let motion = (
+            Vector2::from(reference.footprint_velocity()),
+            Vector2::from(reference.footprint_acceleration()),
+        );
+        for (j, &i) in columns.components().iter().enumerate() {
+            let modes = samples.iter().zip(self.coefficients);
+            for ((sample, mode), (shape, (of_eta, of_rate))) in
+                modes.zip(carried.column_mut(n, columns.first + j))
+            {
+                *shape = sample.value[i];
+                (*of_eta, *of_rate) = component_coefficients(motion, sample, mode, i);
+            }
+        }
+        let on_kink = self.deck.kink_under(reference.footprint()[0], heading);
+        (Some(carried.count - 1), on_kink.is_none())
+    }
+
     /// [`Loading::freeze`] for any number of walkers and no ports.
     fn freeze_walkers(
         &self,
         t: f64,
         side: KinkSide,
         frozen: &mut FrozenLoad,
+        reuse: Reuse<'_>,
         scratch: &mut Scratch,
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
+        let earlier = (reuse.from).filter(|e| e.kept.valid && e.time.to_bits() == t.to_bits());
         frozen.constant.fill(0.0);
-        let carried = &mut frozen.carried;
+        let (carried, kept) = (&mut frozen.carried, &mut frozen.kept);
         carried.clear();
-        for walker in self.walkers {
+        if reuse.keep {
+            kept.walkers.clear();
+            grow(&mut kept.constants, self.walkers.len() * n, 0.0);
+        }
+        for (w, walker) in self.walkers.iter().enumerate() {
             let Some(motion) = walker.loading_motion() else {
+                if reuse.keep {
+                    kept.walkers.push(None);
+                }
                 continue;
             };
-            let reference = motion.reference(t);
-            let force = (walker.gravity - Vector3::from(reference.acceleration)) * walker.mass;
-            for (u, row) in frozen.constant.iter_mut().zip(&walker.rows) {
-                *u += row.dot(&force);
-            }
-            if !(walker.interaction && walker.mass != 0.0) {
-                continue;
-            }
-            let columns = carried.push(n, &walker.pushed);
-            let samples = scratch.samples();
-            let heading = reference.footprint_velocity()[0];
-            (self.deck).evaluate_moving(reference.footprint(), heading, side, samples);
-            let motion = (
-                Vector2::from(reference.footprint_velocity()),
-                Vector2::from(reference.footprint_acceleration()),
-            );
-            for (j, &i) in columns.components().iter().enumerate() {
-                let modes = samples.iter().zip(self.coefficients);
-                for ((sample, mode), (shape, (of_eta, of_rate))) in
-                    modes.zip(carried.column_mut(n, columns.first + j))
-                {
-                    *shape = sample.value[i];
-                    (*of_eta, *of_rate) = component_coefficients(motion, sample, mode, i);
+            let key = walker.key();
+            // Its terms of the constant load, kept if asked.
+            let terms = reuse.keep.then(|| &mut kept.constants[w * n..(w + 1) * n]);
+            let taken = earlier.and_then(|e| {
+                let part = e.kept.walkers.get(w).copied().flatten();
+                Some((e, part.filter(|part| part.side_free && part.key == key)?))
+            });
+            let (entry, side_free) = match taken {
+                Some((earlier, part)) => {
+                    let source = &earlier.kept.constants[w * n..(w + 1) * n];
+                    add_terms(&mut frozen.constant, terms, source.iter().copied());
+                    let entry = part.entry.map(|c| {
+                        let from = earlier.carried.entries[c];
+                        let columns = carried.push(n, &walker.pushed);
+                        debug_assert_eq!(columns.len, from.len, "the same share's columns");
+                        carried.copy_columns(n, columns.first, &earlier.carried, from);
+                        carried.count - 1
+                    });
+                    (entry, true)
                 }
+                None => {
+                    let reference = motion.reference(t);
+                    let force =
+                        (walker.gravity - Vector3::from(reference.acceleration)) * walker.mass;
+                    let values = walker.rows.iter().map(|row| row.dot(&force));
+                    add_terms(&mut frozen.constant, terms, values);
+                    if walker.interaction && walker.mass != 0.0 {
+                        self.carry(walker, &reference, side, carried, scratch)
+                    } else {
+                        (None, true)
+                    }
+                }
+            };
+            if reuse.keep {
+                kept.walkers.push(Some(KeptWalker {
+                    key,
+                    entry,
+                    side_free,
+                }));
             }
         }
+        kept.valid = reuse.keep;
         for person in self.standing {
             for (u, row) in frozen.constant.iter_mut().zip(&person.rows) {
                 *u += row.dot(&person.weight);
@@ -536,6 +652,22 @@ impl Loading<'_> {
     }
 }
 
+/// Adds `values` to `constant`, and keeps them in `kept` if given.
+fn add_terms(constant: &mut [f64], kept: Option<&mut [f64]>, values: impl Iterator<Item = f64>) {
+    match kept {
+        Some(kept) => {
+            for ((u, kept), value) in constant.iter_mut().zip(kept).zip(values) {
+                *kept = value;
+                *u += value;
+            }
+        }
+        None => constant
+            .iter_mut()
+            .zip(values)
+            .for_each(|(u, value)| *u += value),
+    }
+}
+
 /// Lengthens `values` to `len` with `fill` if it is shorter.
 fn grow<T: Clone>(values: &mut Vec<T>, len: usize, fill: T) {
     if values.len() < len {
@@ -557,4 +689,123 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
         even += x * y;
     }
     even + odd
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::half_sines::half_sine_deck;
+    use crate::physics::heading::WalkerFrame;
+    use crate::physics::ports::Ports;
+    use crate::physics::walker::Walker;
+    use crate::physics::{BeamDeck, Gait, ModalDeck, WalkerSetup};
+
+    const T: f64 = 2.0;
+
+    /// Walkers mid-step at `T`, and the last one starting at `x = 0`, the
+    /// deck's end, at `T`: its footprint is on a kink.
+    fn shares(
+        deck: &ModalDeck,
+        coefficients: &[ModeCoefficients],
+        masses: &[f64],
+    ) -> Vec<ActiveWalker> {
+        let mut at_foot = vec![ModeSample::default(); coefficients.len()];
+        (masses.iter().enumerate())
+            .map(|(j, &mass)| {
+                let last = j + 1 == masses.len();
+                let setup = WalkerSetup {
+                    start_position: if last { 0.0 } else { 4.0 + 9.0 * j as f64 },
+                    start_time: if last { T } else { 0.13 * j as f64 },
+                    ..WalkerSetup::default()
+                };
+                let gait = Gait::PAPER_GAITS[j % 3];
+                let schedule = Walker::new(setup.start_position, setup.start_time, gait).at(T);
+                let frame = WalkerFrame::default();
+                ActiveWalker::new(
+                    &schedule,
+                    mass,
+                    &setup,
+                    frame,
+                    deck,
+                    coefficients,
+                    &mut at_foot,
+                )
+            })
+            .collect()
+    }
+
+    /// The bits of `u` at a few states of the deck.
+    fn load_bits(loading: &Loading<'_>, frozen: &FrozenLoad) -> Vec<u64> {
+        let n = loading.coefficients.len();
+        let mut scratch = Scratch::new(n);
+        let mut u = vec![0.0; n];
+        let mut bits = Vec::new();
+        for state in 0..3 {
+            let eta: Vec<f64> = (0..n).map(|k| 1e-3 * (state * n + k) as f64).collect();
+            let eta_dot: Vec<f64> = (0..n).map(|k| 2e-3 * (k as f64 - state as f64)).collect();
+            loading
+                .frozen_load(frozen, &eta, &eta_dot, &mut u, &mut scratch)
+                .unwrap();
+            bits.extend(u.iter().map(|u| u.to_bits()));
+        }
+        bits
+    }
+
+    #[test]
+    fn a_node_takes_over_exactly_the_walkers_left_unchanged_at_its_instant() {
+        let deck = half_sine_deck(&BeamDeck::PAPER, 6).unwrap();
+        let coefficients = ModeCoefficients::of_deck(&deck);
+        let ports = Ports::new(0, coefficients.len());
+        let mut scratch = Scratch::new(coefficients.len());
+        let before = shares(&deck, &coefficients, &[70.0, 80.0, 90.0, 75.0]);
+        // Walker 1's mass changes at `T`.
+        let after = shares(&deck, &coefficients, &[70.0, 85.0, 90.0, 75.0]);
+        let kink_walker = before[3].loading_motion().unwrap().reference(T);
+        let heading = kink_walker.footprint_velocity()[0];
+        assert!(deck
+            .kink_under(kink_walker.footprint()[0], heading)
+            .is_some());
+        let loading = |walkers| Loading {
+            deck: &deck,
+            coefficients: &coefficients,
+            walkers,
+            standing: &[],
+            ports: &ports,
+            push_through: true,
+        };
+        let (ending, starting) = (loading(&before[..]), loading(&after[..]));
+        let mut freeze = |t: f64, from: Option<&FrozenLoad>, keep: bool, side: KinkSide| {
+            let mut frozen = FrozenLoad::default();
+            let reuse = Reuse { from, keep };
+            let walkers = if keep { &ending } else { &starting };
+            walkers
+                .freeze(t, side, &mut frozen, reuse, &mut scratch)
+                .unwrap();
+            frozen
+        };
+        // The last node of a step, and the first of the next one afresh.
+        let last = freeze(T, None, true, KinkSide::Behind);
+        let fresh = load_bits(&starting, &freeze(T, None, false, KinkSide::Ahead));
+        let taken_over = freeze(T, Some(&last), false, KinkSide::Ahead);
+        assert_eq!(load_bits(&starting, &taken_over), fresh);
+        // Poisoned parts show what is taken over: walkers 0 and 2 only.
+        let mut poisoned = |walkers: &[usize], time: f64| {
+            let mut last = freeze(time, None, true, KinkSide::Behind);
+            let n = coefficients.len();
+            for &j in walkers {
+                last.kept.constants[j * n..(j + 1) * n].fill(f64::NAN);
+            }
+            let first = freeze(T, Some(&last), false, KinkSide::Ahead);
+            load_bits(&starting, &first)
+        };
+        for unchanged in [0, 2] {
+            let bits = poisoned(&[unchanged], T);
+            assert!(
+                bits.iter().all(|&b| f64::from_bits(b).is_nan()),
+                "walker {unchanged}"
+            );
+        }
+        assert_eq!(poisoned(&[1, 3], T), fresh, "changed, and on a kink");
+        assert_eq!(poisoned(&[0, 1, 2, 3], T + 1e-9), fresh, "another instant");
+    }
 }

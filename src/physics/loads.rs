@@ -115,6 +115,15 @@ impl ActiveWalker {
         self.schedule == Some(*walker) && self.mass.to_bits() == mass.to_bits()
     }
 
+    /// What the share is made from besides the walker's setup and frame
+    /// and the deck: shares with equal keys are equal.
+    pub fn key(&self) -> ShareKey {
+        ShareKey {
+            schedule: self.schedule,
+            mass: self.mass.to_bits(),
+        }
+    }
+
     /// The reference motion while the walker loads the deck.
     pub fn loading_motion(&self) -> Option<&HeadedMotion> {
         self.motion.as_ref().filter(|_| self.on_deck)
@@ -134,6 +143,13 @@ impl ActiveWalker {
             *u += row.dot(&force);
         }
     }
+}
+
+/// See [`ActiveWalker::key`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShareKey {
+    schedule: Option<Walker>,
+    mass: u64,
 }
 
 /// Work space of the right-hand side.

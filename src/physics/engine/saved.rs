@@ -5,6 +5,7 @@
 use super::{Crossings, Engine};
 use crate::codec::{Reader, Writer};
 use crate::physics::error::StateError;
+use crate::physics::frozen::FrozenLoad;
 use crate::physics::walker::validate_mass;
 use crate::physics::walker_breaks::lags_off_the_deck;
 
@@ -90,6 +91,8 @@ impl Engine {
         // restored schedules.
         self.active.clear();
         self.crossings.fill(Crossings::default());
+        // Nor does a node take walkers over from a node frozen before.
+        self.frozen.iter_mut().for_each(FrozenLoad::forget);
         self.ports = ports;
         self.time = time;
         self.stepper = stepper;
