@@ -87,6 +87,8 @@ struct StepLoads<'a> {
     jumps: &'a [Jump],
     jump_times: &'a [f64],
     shares_ahead: &'a [Vec<ActiveWalker>],
+    /// The break the step may land on.
+    next_break: f64,
 }
 
 impl Forcing for StepLoads<'_> {
@@ -101,7 +103,7 @@ impl Forcing for StepLoads<'_> {
         };
         // The first node is frozen afresh after a break, at the instant of
         // the last step's last: the walkers the break left alone are
-        // taken over from there.
+        // taken over from there, if it landed on the break.
         let (first, rest) = self.nodes.split_at_mut(1);
         let (frozen, reuse) = match node {
             0 => (
@@ -115,7 +117,7 @@ impl Forcing for StepLoads<'_> {
                 &mut rest[DEGREE - 1],
                 Reuse {
                     from: None,
-                    keep: true,
+                    keep: t == self.next_break,
                 },
             ),
             _ => (&mut rest[node - 1], Reuse::default()),
@@ -697,6 +699,7 @@ impl Engine {
             jumps: &self.jumps,
             jump_times: &self.jump_times,
             shares_ahead: &self.shares_ahead,
+            next_break,
         };
         let taken = self.stepper.step(&mut forcing, limit)?;
         if taken.landed && limit == next_break {

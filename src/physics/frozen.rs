@@ -36,6 +36,7 @@ use crate::physics::coupled::{added_mass_coupling, convective_coefficients, Mode
 use crate::physics::deck::{KinkSide, ModeSample};
 use crate::physics::error::SimError;
 use crate::physics::gait::Reference;
+use crate::physics::heading::HeadedMotion;
 use crate::physics::loads::{ActiveWalker, Loading, Scratch, ShareKey};
 use crate::physics::solve::Lu;
 use nalgebra::{Matrix3, Vector2, Vector3};
@@ -355,9 +356,37 @@ impl Loading<'_> {
         Ok(())
     }
 
+    /// Walker `walker`'s part at `t`, on `side` of a kink, made afresh:
+    /// its terms of the constant load added to `constant` (and kept in
+    /// `terms` if given), its columns pushed onto `carried` if it adds
+    /// any. Its entry there, and whether the side of a kink did not matter.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn fresh_part(
+        &self,
+        walker: &ActiveWalker,
+        motion: &HeadedMotion,
+        (t, side): (f64, KinkSide),
+        constant: &mut [f64],
+        terms: Option<&mut [f64]>,
+        carried: &mut Carried,
+        scratch: &mut Scratch,
+    ) -> (Option<usize>, bool) {
+        let reference = motion.reference(t);
+        let force = (walker.gravity - Vector3::from(reference.acceleration)) * walker.mass;
+        let values = walker.rows.iter().map(|row| row.dot(&force));
+        add_terms(constant, terms, values);
+        if walker.interaction && walker.mass != 0.0 {
+            self.carry(walker, &reference, side, carried, scratch)
+        } else {
+            (None, true)
+        }
+    }
+
     /// The columns of walker `walker` moving as `reference`, pushed onto
     /// `carried`: its entry there, and whether the side of a kink did not
     /// matter (its footprint is on none).
+    #[inline(always)]
     fn carry(
         &self,
         walker: &ActiveWalker,
@@ -406,24 +435,34 @@ impl Loading<'_> {
             kept.walkers.clear();
             grow(&mut kept.constants, self.walkers.len() * n, 0.0);
         }
-        for (w, walker) in self.walkers.iter().enumerate() {
+        let constant = &mut frozen.constant;
+        // Most nodes neither take over nor keep: the walkers afresh.
+        let plain = earlier.is_none() && !reuse.keep;
+        for walker in self.walkers.iter().filter(|_| plain) {
+            if let Some(motion) = walker.loading_motion() {
+                self.fresh_part(walker, motion, (t, side), constant, None, carried, scratch);
+            }
+        }
+        for (w, walker) in self.walkers.iter().enumerate().filter(|_| !plain) {
             let Some(motion) = walker.loading_motion() else {
                 if reuse.keep {
                     kept.walkers.push(None);
                 }
                 continue;
             };
-            let key = walker.key();
             // Its terms of the constant load, kept if asked.
             let terms = reuse.keep.then(|| &mut kept.constants[w * n..(w + 1) * n]);
             let taken = earlier.and_then(|e| {
                 let part = e.kept.walkers.get(w).copied().flatten();
-                Some((e, part.filter(|part| part.side_free && part.key == key)?))
+                Some((
+                    e,
+                    part.filter(|part| part.side_free && part.key == walker.key())?,
+                ))
             });
             let (entry, side_free) = match taken {
                 Some((earlier, part)) => {
                     let source = &earlier.kept.constants[w * n..(w + 1) * n];
-                    add_terms(&mut frozen.constant, terms, source.iter().copied());
+                    add_terms(constant, terms, source.iter().copied());
                     let entry = part.entry.map(|c| {
                         let from = earlier.carried.entries[c];
                         let columns = carried.push(n, &walker.pushed);
@@ -434,21 +473,12 @@ impl Loading<'_> {
                     (entry, true)
                 }
                 None => {
-                    let reference = motion.reference(t);
-                    let force =
-                        (walker.gravity - Vector3::from(reference.acceleration)) * walker.mass;
-                    let values = walker.rows.iter().map(|row| row.dot(&force));
-                    add_terms(&mut frozen.constant, terms, values);
-                    if walker.interaction && walker.mass != 0.0 {
-                        self.carry(walker, &reference, side, carried, scratch)
-                    } else {
-                        (None, true)
-                    }
+                    self.fresh_part(walker, motion, (t, side), constant, terms, carried, scratch)
                 }
             };
             if reuse.keep {
                 kept.walkers.push(Some(KeptWalker {
-                    key,
+                    key: walker.key(),
                     entry,
                     side_free,
                 }));
@@ -703,12 +733,13 @@ mod tests {
     const T: f64 = 2.0;
 
     /// Walkers mid-step at `T`, and the last one starting at `x = 0`, the
-    /// deck's end, at `T`: its footprint is on a kink.
+    /// deck's end, at `T`: its footprint is on a kink. Their schedules at
+    /// `T` and their shares.
     fn shares(
         deck: &ModalDeck,
         coefficients: &[ModeCoefficients],
         masses: &[f64],
-    ) -> Vec<ActiveWalker> {
+    ) -> (Vec<Walker>, Vec<ActiveWalker>) {
         let mut at_foot = vec![ModeSample::default(); coefficients.len()];
         (masses.iter().enumerate())
             .map(|(j, &mass)| {
@@ -721,7 +752,7 @@ mod tests {
                 let gait = Gait::PAPER_GAITS[j % 3];
                 let schedule = Walker::new(setup.start_position, setup.start_time, gait).at(T);
                 let frame = WalkerFrame::default();
-                ActiveWalker::new(
+                let share = ActiveWalker::new(
                     &schedule,
                     mass,
                     &setup,
@@ -729,9 +760,10 @@ mod tests {
                     deck,
                     coefficients,
                     &mut at_foot,
-                )
+                );
+                (schedule, share)
             })
-            .collect()
+            .unzip()
     }
 
     /// The bits of `u` at a few states of the deck.
@@ -757,9 +789,15 @@ mod tests {
         let coefficients = ModeCoefficients::of_deck(&deck);
         let ports = Ports::new(0, coefficients.len());
         let mut scratch = Scratch::new(coefficients.len());
-        let before = shares(&deck, &coefficients, &[70.0, 80.0, 90.0, 75.0]);
-        // Walker 1's mass changes at `T`.
-        let after = shares(&deck, &coefficients, &[70.0, 85.0, 90.0, 75.0]);
+        let (schedules, before) = shares(&deck, &coefficients, &[70.0, 80.0, 90.0, 75.0]);
+        // Walker 1's mass changes at `T`; an update that changes nothing
+        // keeps the share's key.
+        let mut after = before.clone();
+        let mut at_foot = vec![ModeSample::default(); coefficients.len()];
+        for (j, share) in after.iter_mut().enumerate() {
+            let mass = if j == 1 { 85.0 } else { share.mass };
+            share.update(&schedules[j], mass, &deck, &coefficients, &mut at_foot);
+        }
         let kink_walker = before[3].loading_motion().unwrap().reference(T);
         let heading = kink_walker.footprint_velocity()[0];
         assert!(deck

@@ -27,6 +27,7 @@ use crate::physics::solve::solve_in_place;
 use crate::physics::standing::StandingLoad;
 use crate::physics::walker::{Walker, WalkerSetup};
 use nalgebra::Vector3;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// A walker's share of the right-hand side during one step of its schedule.
 #[derive(Clone, Debug)]
@@ -49,7 +50,12 @@ pub struct ActiveWalker {
     /// The schedule this share was last made for: an update with the same
     /// schedule and mass changes nothing and is skipped.
     schedule: Option<Walker>,
+    /// Which making of a share this is (see [`ActiveWalker::key`]).
+    made: u64,
 }
+
+/// Counts the makings of shares, so that each has a key of its own.
+static MAKINGS: AtomicU64 = AtomicU64::new(0);
 
 impl ActiveWalker {
     /// `walker`'s share in its current step; `at_foot` is work space of
@@ -73,6 +79,7 @@ impl ActiveWalker {
             rows: vec![Vector3::zeros(); coefficients.len()],
             pushed: PushedColumns::default(),
             schedule: None,
+            made: 0,
         };
         active.update(walker, mass, deck, coefficients, at_foot);
         active
@@ -92,6 +99,7 @@ impl ActiveWalker {
             return;
         }
         self.schedule = Some(*walker);
+        self.made = MAKINGS.fetch_add(1, Ordering::Relaxed) + 1;
         self.mass = mass;
         self.motion = None;
         self.on_deck = false;
@@ -115,13 +123,10 @@ impl ActiveWalker {
         self.schedule == Some(*walker) && self.mass.to_bits() == mass.to_bits()
     }
 
-    /// What the share is made from besides the walker's setup and frame
-    /// and the deck: shares with equal keys are equal.
+    /// This making of the share: only a share and its copies have its key,
+    /// and a share keeps it until an update changes it.
     pub fn key(&self) -> ShareKey {
-        ShareKey {
-            schedule: self.schedule,
-            mass: self.mass.to_bits(),
-        }
+        ShareKey(self.made)
     }
 
     /// The reference motion while the walker loads the deck.
@@ -146,11 +151,8 @@ impl ActiveWalker {
 }
 
 /// See [`ActiveWalker::key`].
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShareKey {
-    schedule: Option<Walker>,
-    mass: u64,
-}
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ShareKey(u64);
 
 /// Work space of the right-hand side.
 #[derive(Clone, Debug)]
