@@ -108,19 +108,10 @@ impl Forcing for StepLoads<'_> {
         let (frozen, reuse) = match node {
             0 => (
                 &mut first[0],
-                Reuse {
-                    from: rest.last(),
-                    keep: false,
-                },
+                rest.last().map_or(Reuse::Afresh, Reuse::From),
             ),
-            DEGREE => (
-                &mut rest[DEGREE - 1],
-                Reuse {
-                    from: None,
-                    keep: t == self.next_break,
-                },
-            ),
-            _ => (&mut rest[node - 1], Reuse::default()),
+            DEGREE if t == self.next_break => (&mut rest[DEGREE - 1], Reuse::Keep),
+            _ => (&mut rest[node - 1], Reuse::Afresh),
         };
         self.loading.freeze(t, side, frozen, reuse, self.scratch)
     }

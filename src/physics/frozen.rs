@@ -92,14 +92,16 @@ struct KeptWalker {
     side_free: bool,
 }
 
-/// What a node's freeze may take over from an earlier node, and whether
-/// it keeps its own walkers' parts for a later one.
+/// What a node's freeze does with the walkers' parts (see [`Kept`]).
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Reuse<'a> {
-    /// A node frozen before, possibly at the same instant.
-    pub from: Option<&'a FrozenLoad>,
-    /// Keep this node's parts.
-    pub keep: bool,
+pub enum Reuse<'a> {
+    /// Makes every part afresh.
+    #[default]
+    Afresh,
+    /// Keeps its parts for a later node at the same instant.
+    Keep,
+    /// Takes over what this earlier node kept, where it is of the same instant.
+    From(&'a FrozenLoad),
 }
 
 /// The walkers and standing people whose mass the deck carries, at one
@@ -296,6 +298,27 @@ impl FrozenLoad {
     pub fn forget(&mut self) {
         self.kept.valid = false;
     }
+
+    /// Walker `w`'s kept `part`, for `walker`'s share, added to a later
+    /// node's `constant` and `carried`.
+    fn hand_over(
+        &self,
+        w: usize,
+        part: KeptWalker,
+        walker: &ActiveWalker,
+        constant: &mut [f64],
+        carried: &mut Carried,
+    ) {
+        let n = constant.len();
+        let terms = &self.kept.constants[w * n..(w + 1) * n];
+        add_terms(constant, None, terms.iter().copied());
+        if let Some(c) = part.entry {
+            let from = self.carried.entries[c];
+            let columns = carried.push(n, &walker.pushed);
+            debug_assert_eq!(columns.len, from.len, "the same share's columns");
+            carried.copy_columns(n, columns.first, &self.carried, from);
+        }
+    }
 }
 
 impl Loading<'_> {
@@ -357,9 +380,9 @@ impl Loading<'_> {
     }
 
     /// Walker `walker`'s part at `t`, on `side` of a kink, made afresh:
-    /// its terms of the constant load added to `constant` (and kept in
-    /// `terms` if given), its columns pushed onto `carried` if it adds
-    /// any. Its entry there, and whether the side of a kink did not matter.
+    /// its terms of the constant load added to `constant`, its columns
+    /// pushed onto `carried` if it adds any. With `kept`, the terms are
+    /// kept there and the part is described for a later node.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn fresh_part(
@@ -368,24 +391,30 @@ impl Loading<'_> {
         motion: &HeadedMotion,
         (t, side): (f64, KinkSide),
         constant: &mut [f64],
-        terms: Option<&mut [f64]>,
+        kept: Option<&mut [f64]>,
         carried: &mut Carried,
         scratch: &mut Scratch,
-    ) -> (Option<usize>, bool) {
+    ) -> Option<KeptWalker> {
         let reference = motion.reference(t);
         let force = (walker.gravity - Vector3::from(reference.acceleration)) * walker.mass;
         let values = walker.rows.iter().map(|row| row.dot(&force));
-        add_terms(constant, terms, values);
-        if walker.interaction && walker.mass != 0.0 {
-            self.carry(walker, &reference, side, carried, scratch)
-        } else {
-            (None, true)
-        }
+        let keep = kept.is_some();
+        add_terms(constant, kept, values);
+        let entry = (walker.interaction && walker.mass != 0.0)
+            .then(|| self.carry(walker, &reference, side, carried, scratch));
+        keep.then(|| {
+            let heading = reference.footprint_velocity()[0];
+            let on_kink = self.deck.kink_under(reference.footprint()[0], heading);
+            KeptWalker {
+                key: walker.key(),
+                entry,
+                side_free: entry.is_none() || on_kink.is_none(),
+            }
+        })
     }
 
     /// The columns of walker `walker` moving as `reference`, pushed onto
-    /// `carried`: its entry there, and whether the side of a kink did not
-    /// matter (its footprint is on none).
+    /// `carried`: its entry there.
     #[inline(always)]
     fn carry(
         &self,
@@ -394,7 +423,7 @@ impl Loading<'_> {
         side: KinkSide,
         carried: &mut Carried,
         scratch: &mut Scratch,
-    ) -> (Option<usize>, bool) {
+    ) -> usize {
         let n = self.coefficients.len();
         let columns = carried.push(n, &walker.pushed);
         let samples = scratch.samples();
@@ -413,8 +442,7 @@ impl Loading<'_> {
                 (*of_eta, *of_rate) = component_coefficients(motion, sample, mode, i);
             }
         }
-        let on_kink = self.deck.kink_under(reference.footprint()[0], heading);
-        (Some(carried.count - 1), on_kink.is_none())
+        carried.count - 1
     }
 
     /// [`Loading::freeze`] for any number of walkers and no ports.
@@ -427,64 +455,52 @@ impl Loading<'_> {
         scratch: &mut Scratch,
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
-        let earlier = (reuse.from).filter(|e| e.kept.valid && e.time.to_bits() == t.to_bits());
+        let earlier = match reuse {
+            Reuse::From(earlier) if earlier.kept.valid && earlier.time.to_bits() == t.to_bits() => {
+                Some(earlier)
+            }
+            _ => None,
+        };
+        let keep = matches!(reuse, Reuse::Keep);
         frozen.constant.fill(0.0);
-        let (carried, kept) = (&mut frozen.carried, &mut frozen.kept);
+        let (constant, carried, kept) =
+            (&mut frozen.constant, &mut frozen.carried, &mut frozen.kept);
         carried.clear();
-        if reuse.keep {
+        if keep {
             kept.walkers.clear();
             grow(&mut kept.constants, self.walkers.len() * n, 0.0);
         }
-        let constant = &mut frozen.constant;
-        // Most nodes neither take over nor keep: the walkers afresh.
-        let plain = earlier.is_none() && !reuse.keep;
-        for walker in self.walkers.iter().filter(|_| plain) {
-            if let Some(motion) = walker.loading_motion() {
-                self.fresh_part(walker, motion, (t, side), constant, None, carried, scratch);
+        let loading = self.walkers.iter().enumerate();
+        let loading = loading.filter_map(|(w, walker)| Some((w, walker, walker.loading_motion()?)));
+        let at = (t, side);
+        match earlier {
+            // Most nodes neither take over nor keep: the walkers afresh.
+            None if !keep => {
+                for (_, walker, motion) in loading {
+                    self.fresh_part(walker, motion, at, constant, None, carried, scratch);
+                }
+            }
+            None => {
+                kept.walkers.resize(self.walkers.len(), None);
+                for (w, walker, motion) in loading {
+                    let terms = Some(&mut kept.constants[w * n..(w + 1) * n]);
+                    kept.walkers[w] =
+                        self.fresh_part(walker, motion, at, constant, terms, carried, scratch);
+                }
+            }
+            Some(earlier) => {
+                for (w, walker, motion) in loading {
+                    let part = earlier.kept.walkers.get(w).copied().flatten();
+                    match part.filter(|part| part.side_free && part.key == walker.key()) {
+                        Some(part) => earlier.hand_over(w, part, walker, constant, carried),
+                        None => {
+                            self.fresh_part(walker, motion, at, constant, None, carried, scratch);
+                        }
+                    }
+                }
             }
         }
-        for (w, walker) in self.walkers.iter().enumerate().filter(|_| !plain) {
-            let Some(motion) = walker.loading_motion() else {
-                if reuse.keep {
-                    kept.walkers.push(None);
-                }
-                continue;
-            };
-            // Its terms of the constant load, kept if asked.
-            let terms = reuse.keep.then(|| &mut kept.constants[w * n..(w + 1) * n]);
-            let taken = earlier.and_then(|e| {
-                let part = e.kept.walkers.get(w).copied().flatten();
-                Some((
-                    e,
-                    part.filter(|part| part.side_free && part.key == walker.key())?,
-                ))
-            });
-            let (entry, side_free) = match taken {
-                Some((earlier, part)) => {
-                    let source = &earlier.kept.constants[w * n..(w + 1) * n];
-                    add_terms(constant, terms, source.iter().copied());
-                    let entry = part.entry.map(|c| {
-                        let from = earlier.carried.entries[c];
-                        let columns = carried.push(n, &walker.pushed);
-                        debug_assert_eq!(columns.len, from.len, "the same share's columns");
-                        carried.copy_columns(n, columns.first, &earlier.carried, from);
-                        carried.count - 1
-                    });
-                    (entry, true)
-                }
-                None => {
-                    self.fresh_part(walker, motion, (t, side), constant, terms, carried, scratch)
-                }
-            };
-            if reuse.keep {
-                kept.walkers.push(Some(KeptWalker {
-                    key: walker.key(),
-                    entry,
-                    side_free,
-                }));
-            }
-        }
-        kept.valid = reuse.keep;
+        kept.valid = keep;
         for person in self.standing {
             for (u, row) in frozen.constant.iter_mut().zip(&person.rows) {
                 *u += row.dot(&person.weight);

@@ -89,9 +89,9 @@ fn a_node_takes_over_exactly_the_walkers_left_unchanged_at_its_instant() {
         push_through: true,
     };
     let (ending, starting) = (loading(&before[..]), loading(&after[..]));
-    let mut freeze = |t: f64, from: Option<&FrozenLoad>, keep: bool, side: KinkSide| {
+    let mut freeze = |t: f64, reuse: Reuse<'_>, side: KinkSide| {
         let mut frozen = FrozenLoad::default();
-        let reuse = Reuse { from, keep };
+        let keep = matches!(reuse, Reuse::Keep);
         let walkers = if keep { &ending } else { &starting };
         walkers
             .freeze(t, side, &mut frozen, reuse, &mut scratch)
@@ -99,18 +99,18 @@ fn a_node_takes_over_exactly_the_walkers_left_unchanged_at_its_instant() {
         frozen
     };
     // The last node of a step, and the first of the next one afresh.
-    let last = freeze(T, None, true, KinkSide::Behind);
-    let fresh = load_bits(&starting, &freeze(T, None, false, KinkSide::Ahead));
-    let taken_over = freeze(T, Some(&last), false, KinkSide::Ahead);
+    let last = freeze(T, Reuse::Keep, KinkSide::Behind);
+    let fresh = load_bits(&starting, &freeze(T, Reuse::Afresh, KinkSide::Ahead));
+    let taken_over = freeze(T, Reuse::From(&last), KinkSide::Ahead);
     assert_eq!(load_bits(&starting, &taken_over), fresh);
     // Poisoned parts show what is taken over: walkers 0 and 2 only.
     let mut poisoned = |walkers: &[usize], time: f64| {
-        let mut last = freeze(time, None, true, KinkSide::Behind);
+        let mut last = freeze(time, Reuse::Keep, KinkSide::Behind);
         let n = coefficients.len();
         for &j in walkers {
             last.kept.constants[j * n..(j + 1) * n].fill(f64::NAN);
         }
-        let first = freeze(T, Some(&last), false, KinkSide::Ahead);
+        let first = freeze(T, Reuse::From(&last), KinkSide::Ahead);
         load_bits(&starting, &first)
     };
     for unchanged in [0, 2] {
