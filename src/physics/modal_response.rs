@@ -71,14 +71,32 @@ pub struct StepWeights {
     nodes: usize,
     /// `[(m - 1) * modes + k]`: `E_k(theta_m h)`.
     free: Vec<[f64; 4]>,
-    /// `[((m - 1) * modes + k) * nodes + i]`: the effect on `eta_k` and
-    /// on `eta_k'` at `theta_m h` of a unit load of mode `k` at node `i`.
-    on_value: Vec<f64>,
-    on_rate: Vec<f64>,
+    /// `[((k * nodes + i) * 2 + part) * (nodes - 1) + m - 1]`: the effect
+    /// on `eta_k` (`part` 0) or on `eta_k'` (1) at `theta_m h` of a unit
+    /// load of mode `k` at node `i`. A node's load acts on every later node
+    /// through one contiguous column, so a sweep over the nodes is a sum of
+    /// scaled columns (which vectorises) rather than short dot products.
+    columns: Vec<f64>,
     /// `[(m - 1) * modes + k]`: the effect on `eta_k` and on `eta_k'` at
     /// `theta_m h` of a unit load of mode `k` held over the step (the sums
     /// of the rows of `on_value` and `on_rate`).
     held: Vec<[f64; 2]>,
+}
+
+/// The weights of `forced` (`[((m - 1) * modes + k) * nodes + i]`, value
+/// and rate) in the column layout of [`StepWeights`].
+fn columns(forced: &[[f64; 2]], modes: usize, nodes: usize) -> Vec<f64> {
+    let gaps = nodes - 1;
+    let mut columns = vec![0.0; modes * nodes * 2 * gaps];
+    for (row, weights) in forced.chunks_exact(nodes).enumerate() {
+        let (m, k) = (row / modes + 1, row % modes);
+        for (i, &[value, rate]) in weights.iter().enumerate() {
+            let column = (k * nodes + i) * 2 * gaps;
+            columns[column + m - 1] = value;
+            columns[column + gaps + m - 1] = rate;
+        }
+    }
+    columns
 }
 
 /// Gauss-Legendre points per gap between two nodes: the gaps are at most
@@ -202,56 +220,57 @@ impl StepWeights {
             modes,
             nodes: count,
             free,
-            on_value: forced.iter().map(|w| w[0]).collect(),
-            on_rate: forced.iter().map(|w| w[1]).collect(),
+            columns: columns(&forced, modes, count),
             held,
         }
     }
 
-    /// `(eta, eta')` of every mode at node `m >= 1` from the state `start`
-    /// (`eta` then `eta'`) at the step's start and the loads `u` at every
-    /// node (mode-major: `nodes` per mode), into `out` (`eta` then `eta'`).
-    pub fn state_at_node(&self, m: usize, start: &[f64], loads: &[f64], out: &mut [f64]) {
+    /// `(eta, eta')` of every mode at every node `m >= 1` in free
+    /// vibration from the state `start` (`eta` then `eta'`) at the step's
+    /// start, into `out` (node-major, `eta` then `eta'` of each node from
+    /// node 1 on).
+    pub fn free_states(&self, start: &[f64], out: &mut [f64]) {
+        let n = self.modes;
+        for (state, free) in out.chunks_exact_mut(2 * n).zip(self.free.chunks_exact(n)) {
+            let (eta, eta_dot) = state.split_at_mut(n);
+            for (k, e) in free.iter().enumerate() {
+                eta[k] = e[0] * start[k] + e[1] * start[n + k];
+                eta_dot[k] = e[2] * start[k] + e[3] * start[n + k];
+            }
+        }
+    }
+
+    /// `(eta, eta')` of every mode at every node `m >= 1` from rest at the
+    /// step's start under the loads at every node (mode-major: `nodes` per
+    /// mode), into `out` (laid out as in [`StepWeights::free_states`]): the
+    /// part of the state the loads cause.
+    pub fn forced_states(&self, loads: &[f64], out: &mut [f64]) {
         let (n, count) = (self.modes, self.nodes);
-        let (eta, eta_dot) = out.split_at_mut(n);
-        for k in 0..n {
-            let e = &self.free[(m - 1) * n + k];
-            let row = ((m - 1) * n + k) * count;
-            let load = &loads[k * count..(k + 1) * count];
-            let weights = (
-                &self.on_value[row..row + count],
-                &self.on_rate[row..row + count],
-            );
-            let (on_value, on_rate) = dot_pair(weights, load);
-            eta[k] = e[0] * start[k] + e[1] * start[n + k] + on_value;
-            eta_dot[k] = e[2] * start[k] + e[3] * start[n + k] + on_rate;
-        }
-    }
-}
-
-impl StepWeights {
-    /// [`StepWeights::state_at_node`] for a load held at `load` (one value
-    /// per mode) over the whole step.
-    pub fn held_state_at_node(&self, m: usize, start: &[f64], load: &[f64], out: &mut [f64]) {
-        let n = self.modes;
-        let rows = (m - 1) * n..m * n;
-        let (eta, eta_dot) = out.split_at_mut(n);
-        let columns = (self.free[rows.clone()].iter())
-            .zip(&self.held[rows])
-            .zip(load);
-        for (k, ((e, [on_value, on_rate]), u)) in columns.enumerate() {
-            eta[k] = e[0] * start[k] + e[1] * start[n + k] + on_value * u;
-            eta_dot[k] = e[2] * start[k] + e[3] * start[n + k] + on_rate * u;
+        let gaps = count - 1;
+        let mut forced = [0.0; 2 * (MAX_NODES - 1)];
+        let forced = &mut forced[..2 * gaps];
+        let mode_columns = self.columns.chunks_exact(2 * gaps * count);
+        for (k, (columns, load)) in mode_columns.zip(loads.chunks_exact(count)).enumerate() {
+            sum_of_scaled_columns(columns, load, forced);
+            let (on_value, on_rate) = forced.split_at(gaps);
+            for (state, (on_value, on_rate)) in
+                (out.chunks_exact_mut(2 * n)).zip(on_value.iter().zip(on_rate))
+            {
+                state[k] = *on_value;
+                state[n + k] = *on_rate;
+            }
         }
     }
 
-    /// The part of `state` (at node `m >= 1`) the loads caused: `state`
-    /// less the free vibration from `start`, into `out`.
-    pub fn forced_part(&self, m: usize, start: &[f64], state: &[f64], out: &mut [f64]) {
+    /// [`StepWeights::forced_states`] at node `m >= 1` for a load held at
+    /// `load` (one value per mode) over the whole step.
+    pub fn held_forced_state(&self, m: usize, load: &[f64], out: &mut [f64]) {
         let n = self.modes;
-        for (k, e) in self.free[(m - 1) * n..m * n].iter().enumerate() {
-            out[k] = state[k] - (e[0] * start[k] + e[1] * start[n + k]);
-            out[n + k] = state[n + k] - (e[2] * start[k] + e[3] * start[n + k]);
+        let (eta, eta_dot) = out.split_at_mut(n);
+        let held = self.held[(m - 1) * n..m * n].iter().zip(load);
+        for (k, ([on_value, on_rate], u)) in held.enumerate() {
+            eta[k] = on_value * u;
+            eta_dot[k] = on_rate * u;
         }
     }
 }
@@ -447,28 +466,28 @@ pub fn rest_response_points(degree: usize) -> usize {
 /// Most nodes a load interpolant may have in [`response_from_rest`].
 const MAX_NODES: usize = 33;
 
-/// `(a . x, b . x)` in one pass over `x`, each in four independent sums
-/// so that the compiler vectorises them.
-fn dot_pair((a, b): (&[f64], &[f64]), x: &[f64]) -> (f64, f64) {
-    let (mut sums_a, mut sums_b) = ([0.0; 4], [0.0; 4]);
-    let whole = x.len() / 4 * 4;
-    let (a, b) = (&a[..x.len()], &b[..x.len()]);
-    for ((x, a), b) in (x[..whole].chunks_exact(4))
-        .zip(a[..whole].chunks_exact(4))
-        .zip(b[..whole].chunks_exact(4))
-    {
-        for j in 0..4 {
-            sums_a[j] += a[j] * x[j];
-            sums_b[j] += b[j] * x[j];
+/// `sums = sum_i scales[i] columns[i]`, the columns of `sums.len()`
+/// entries one after the other: eight entries at a time over every column,
+/// so that the compiler keeps the eight sums in vector registers.
+fn sum_of_scaled_columns(columns: &[f64], scales: &[f64], sums: &mut [f64]) {
+    const LANES: usize = 8;
+    let length = sums.len();
+    let whole = length / LANES * LANES;
+    for start in (0..whole).step_by(LANES) {
+        let mut lanes = [0.0; LANES];
+        for (column, &scale) in columns.chunks_exact(length).zip(scales) {
+            let column: &[f64; LANES] = column[start..start + LANES].try_into().unwrap();
+            for (sum, weight) in lanes.iter_mut().zip(column) {
+                *sum += weight * scale;
+            }
         }
+        sums[start..whole.min(start + LANES)].copy_from_slice(&lanes);
     }
-    let mut total_a = (sums_a[0] + sums_a[1]) + (sums_a[2] + sums_a[3]);
-    let mut total_b = (sums_b[0] + sums_b[1]) + (sums_b[2] + sums_b[3]);
-    for ((x, a), b) in x[whole..].iter().zip(&a[whole..]).zip(&b[whole..]) {
-        total_a += a * x;
-        total_b += b * x;
+    for (j, sum) in sums.iter_mut().enumerate().skip(whole) {
+        *sum = (columns.chunks_exact(length).zip(scales))
+            .map(|(column, scale)| column[j] * scale)
+            .sum();
     }
-    (total_a, total_b)
 }
 
 /// The weights of the last few step widths and degrees used (a foot step of
@@ -593,9 +612,10 @@ mod tests {
                 .iter()
                 .map(|&t| (nu * t * width).cos())
                 .collect();
-            let mut out = [0.0; 2];
+            let mut states = vec![0.0; 2 * (nodes.theta.len() - 1)];
+            weights.forced_states(&loads, &mut states);
             for m in 1..nodes.theta.len() {
-                weights.state_at_node(m, &[0.0, 0.0], &loads, &mut out);
+                let out = &states[2 * (m - 1)..2 * m];
                 let exact = exact_cosine_response(&o, nu, nodes.theta[m] * width);
                 let scale = 1.0 / o.omega_squared.max(nu * nu);
                 assert!(
@@ -670,9 +690,10 @@ mod tests {
                     .iter()
                     .map(|&t| (nu * t * width).cos())
                     .collect();
-                let mut out = [0.0; 2];
                 let last = nodes.theta.len() - 1;
-                weights.state_at_node(last, &[0.0, 0.0], &loads, &mut out);
+                let mut states = vec![0.0; 2 * last];
+                weights.forced_states(&loads, &mut states);
+                let out = &states[2 * (last - 1)..];
                 let exact = exact_cosine_response(&o, nu, width);
                 // The response from rest grows like h^2 / 2 and h; the
                 // exact formula cancels terms of the size of `scale`.

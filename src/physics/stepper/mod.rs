@@ -175,6 +175,8 @@ pub struct Stepper {
     loads_by_mode: Vec<f64>,
     states: Vec<f64>,
     next_states: Vec<f64>,
+    /// The free vibration from the step's start at the nodes.
+    free: Vec<f64>,
     /// The node states less the free vibration from the step's start.
     forced: Vec<f64>,
     /// Whether the last attempt's dense output interpolates the whole state.
@@ -257,6 +259,7 @@ impl Stepper {
             loads_by_mode: vec![0.0; count * n],
             states: vec![0.0; count * 2 * n],
             next_states: vec![0.0; count * 2 * n],
+            free: vec![0.0; count * 2 * n],
             forced: vec![0.0; count * 2 * n],
             whole_state: true,
             highest: Vec::new(),
@@ -505,6 +508,8 @@ impl Stepper {
             .get(width, &self.oscillators, &self.levels[level]);
         let theta = &self.levels[level].theta;
         let (states, loads) = (&mut self.states, &mut self.loads);
+        self.free[..dim].copy_from_slice(&self.node);
+        weights.free_states(&self.node, &mut self.free[dim..count * dim]);
         if raised {
             // The coarse nodes move to the even places; the odd ones start
             // from the coarse interpolant of the state.
@@ -538,8 +543,13 @@ impl Stepper {
             loads[..n].copy_from_slice(&self.load);
             // First guess: the load held at its value at the node.
             for m in 1..count {
-                let state = &mut states[m * dim..(m + 1) * dim];
-                weights.held_state_at_node(m, &self.node, &self.load, state);
+                let nodes = m * dim..(m + 1) * dim;
+                let forced = &mut self.forced[nodes.clone()];
+                weights.held_forced_state(m, &self.load, forced);
+                let sums = self.free[nodes.clone()].iter().zip(&*forced);
+                for (state, (free, forced)) in states[nodes].iter_mut().zip(sums) {
+                    *state = free + forced;
+                }
             }
             // A first pass with every load at the first guess of its state:
             // it is the whole answer when the loads do not depend on the
@@ -559,14 +569,20 @@ impl Stepper {
         // state in units of the error scale.
         let mut states_from_loads = |loads: &[f64], states: &mut Vec<f64>, next: &mut Vec<f64>| {
             transpose(&loads[..count * n], n, &mut self.loads_by_mode);
+            let forced = &mut self.forced[dim..count * dim];
+            weights.forced_states(&self.loads_by_mode, forced);
             next[..dim].copy_from_slice(&self.node);
             let mut change = 0.0f64;
             for m in 1..count {
-                let state = &mut next[m * dim..(m + 1) * dim];
-                weights.state_at_node(m, &self.node, &self.loads_by_mode, state);
-                let previous = &states[m * dim..(m + 1) * dim];
-                for ((new, old), inverse) in state.iter().zip(previous).zip(&self.inverse_scale) {
-                    change = change.max((new - old).abs() * inverse);
+                let nodes = m * dim..(m + 1) * dim;
+                let parts = self.free[nodes.clone()]
+                    .iter()
+                    .zip(&self.forced[nodes.clone()]);
+                let state = next[nodes.clone()].iter_mut().zip(parts);
+                let previous = states[nodes].iter().zip(&self.inverse_scale);
+                for ((new, (free, forced)), (old, inverse)) in state.zip(previous) {
+                    *new = free + forced;
+                    change = change.max((*new - old).abs() * inverse);
                 }
             }
             std::mem::swap(states, next);
@@ -602,12 +618,8 @@ impl Stepper {
         if !converged {
             return Ok(None);
         }
+        // The last sweep left the forced part of the states.
         self.forced[..dim].fill(0.0);
-        for m in 1..count {
-            let state = &self.states[m * dim..(m + 1) * dim];
-            let out = &mut self.forced[m * dim..(m + 1) * dim];
-            weights.forced_part(m, &self.node, state, out);
-        }
         self.switch_loads(forcing, end)?;
         let (errors, whole_state) = self.errors(level, width);
         self.whole_state = whole_state;
