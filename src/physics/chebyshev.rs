@@ -19,9 +19,10 @@ pub struct LobattoNodes {
     pub theta: Vec<f64>,
     /// Barycentric weights `(-1)^i`, halved at both ends.
     barycentric: Vec<f64>,
-    /// Rows `P - 3 ..= P` of the discrete cosine transform: the four
-    /// highest Chebyshev coefficients are these rows times the node values.
-    highest: [Vec<f64>; 4],
+    /// Rows `P - 3 ..= P` of the discrete cosine transform, node by node:
+    /// the four highest Chebyshev coefficients are these rows times the
+    /// node values.
+    highest: Vec<[f64; 4]>,
 }
 
 impl LobattoNodes {
@@ -46,12 +47,15 @@ impl LobattoNodes {
                 .map(|i| 2.0 / p * last * end_half(i) * ((j * i) as f64 * PI / p).cos())
                 .collect()
         };
-        let highest = [
+        let rows = [
             row(degree - 3),
             row(degree - 2),
             row(degree - 1),
             row(degree),
         ];
+        let highest = (0..=degree)
+            .map(|i| rows.each_ref().map(|row| row[i]))
+            .collect();
         Self {
             theta,
             barycentric,
@@ -93,40 +97,36 @@ impl LobattoNodes {
     /// [`LobattoNodes::tail`] and the rate it decays by per pair of
     /// coefficients (1 where the top pair is no smaller than the one below).
     pub fn tail_and_rate(&self, values: &[f64], offset: usize, stride: usize) -> (f64, f64) {
-        let mut c = [0.0f64; 4];
-        for (coefficient, row) in c.iter_mut().zip(&self.highest) {
-            for (i, weight) in row.iter().enumerate() {
-                *coefficient += weight * values[offset + i * stride];
-            }
+        tail_of(self.highest_coefficients(values, offset, stride))
+    }
+
+    /// The four highest Chebyshev coefficients of the interpolant through
+    /// `values` (one value per node, `stride` apart starting at `offset`).
+    fn highest_coefficients(&self, values: &[f64], offset: usize, stride: usize) -> [f64; 4] {
+        let (mut low, mut high) = ([0.0f64; 2], [0.0f64; 2]);
+        let values = values[offset..].iter().step_by(stride);
+        for (weights, &value) in self.highest.iter().zip(values) {
+            low[0] += weights[0] * value;
+            low[1] += weights[1] * value;
+            high[0] += weights[2] * value;
+            high[1] += weights[3] * value;
         }
-        tail_of(c)
+        [low[0], low[1], high[0], high[1]]
     }
 
     /// [`LobattoNodes::tail_and_rate`] of each of the `width` components
     /// of `values`, node-major with `width` values per node and this
-    /// degree's nodes every `every`-th node, into `out`; `highest` is work
-    /// space. One sweep over the nodes serves every component.
+    /// degree's nodes every `every`-th node, into `out`: component by
+    /// component, the four coefficients summed in registers.
     pub fn tails_and_rates(
         &self,
         values: &[f64],
         width: usize,
         every: usize,
-        highest: &mut Vec<[f64; 4]>,
         out: &mut [(f64, f64)],
     ) {
-        highest.clear();
-        highest.resize(width, [0.0; 4]);
-        for i in 0..self.theta.len() {
-            let weights = self.highest.each_ref().map(|row| row[i]);
-            let node = &values[i * every * width..(i * every + 1) * width];
-            for (c, &value) in highest.iter_mut().zip(node) {
-                for (c, weight) in c.iter_mut().zip(weights) {
-                    *c += weight * value;
-                }
-            }
-        }
-        for (out, &c) in out.iter_mut().zip(highest.iter()) {
-            *out = tail_of(c);
+        for (j, out) in out.iter_mut().enumerate().take(width) {
+            *out = tail_of(self.highest_coefficients(values, j, every * width));
         }
     }
 }

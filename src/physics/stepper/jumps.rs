@@ -77,7 +77,7 @@ impl Stepper {
                     forcing.jump_load(jump, t, &mut switched.loads[m * n..(m + 1) * n])?;
                 }
                 // As the step's load error (see `errors`), over its own width.
-                nodes.tails_and_rates(&switched.loads, n, 1, &mut self.highest, &mut tails);
+                nodes.tails_and_rates(&switched.loads, n, 1, &mut tails);
                 let reach = switched.width / (2.0 * p as f64);
                 switched.level = level;
                 switched.error = (tails.iter().enumerate())

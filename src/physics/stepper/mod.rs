@@ -181,9 +181,10 @@ pub struct Stepper {
     forced: Vec<f64>,
     /// Whether the last attempt's dense output interpolates the whole state.
     whole_state: bool,
-    /// The four highest Chebyshev coefficients of each component.
-    highest: Vec<[f64; 4]>,
     inverse_scale: Vec<f64>,
+    /// The error scale of each component, and its tail and rate.
+    error_scales: Vec<f64>,
+    tails: Vec<(f64, f64)>,
     /// The jumps of the load inside the last attempt: the first
     /// `switched_count`, and their response at its end.
     switched: Vec<SwitchedLoad>,
@@ -262,8 +263,9 @@ impl Stepper {
             free: vec![0.0; count * 2 * n],
             forced: vec![0.0; count * 2 * n],
             whole_state: true,
-            highest: Vec::new(),
             inverse_scale: vec![0.0; 2 * n],
+            error_scales: vec![0.0; 2 * n],
+            tails: vec![(0.0, 0.0); 2 * n],
             switched: Vec::new(),
             switched_count: 0,
             switched_end: vec![0.0; 2 * n],
@@ -573,14 +575,15 @@ impl Stepper {
             weights.forced_states(&self.loads_by_mode, forced);
             next[..dim].copy_from_slice(&self.node);
             let mut change = 0.0f64;
-            for m in 1..count {
-                let nodes = m * dim..(m + 1) * dim;
-                let parts = self.free[nodes.clone()]
-                    .iter()
-                    .zip(&self.forced[nodes.clone()]);
-                let state = next[nodes.clone()].iter_mut().zip(parts);
-                let previous = states[nodes].iter().zip(&self.inverse_scale);
-                for ((new, (free, forced)), (old, inverse)) in state.zip(previous) {
+            let later = dim..count * dim;
+            let nodes = (next[later.clone()].chunks_exact_mut(dim))
+                .zip(states[later.clone()].chunks_exact(dim))
+                .zip(self.free[later.clone()].chunks_exact(dim))
+                .zip(self.forced[later].chunks_exact(dim));
+            for (((new, old), free), forced) in nodes {
+                let parts = free.iter().zip(forced);
+                let scaled = new.iter_mut().zip(old).zip(parts).zip(&self.inverse_scale);
+                for (((new, old), (free, forced)), inverse) in scaled {
                     *new = free + forced;
                     change = change.max((*new - old).abs() * inverse);
                 }
@@ -642,7 +645,14 @@ impl Stepper {
         let end = &self.states[degree * dim..(degree + 1) * dim];
         let (node, peaks, tolerance) = (&self.node, &self.peaks, self.tolerance);
         let floor = tolerance * ABSOLUTE_ERROR_FLOOR;
-        let scale = |j: usize| floor + tolerance * node[j].abs().max(end[j].abs()).max(peaks[j]);
+        let scales = self
+            .error_scales
+            .iter_mut()
+            .zip(node.iter().zip(end).zip(peaks));
+        for (scale, ((node, end), peak)) in scales {
+            *scale = floor + tolerance * node.abs().max(end.abs()).max(*peak);
+        }
+        let scale = |j: usize| self.error_scales[j];
         // The load's interpolation error oscillates P times across the
         // step: it moves eta by about its size times (h / 2P)^2 and eta'
         // by (h / 2P).
@@ -652,7 +662,7 @@ impl Stepper {
         };
         // The dense output's: of the whole state or of its forced part.
         let state_error = |j: usize, tail: f64, _: usize| tail / scale(j);
-        let (mut highest, mut tails) = (std::mem::take(&mut self.highest), vec![(0.0, 0.0); dim]);
+        let mut tails = std::mem::take(&mut self.tails);
         let mut by_kind = [[0.0f64; LEVELS]; 3];
         let kinds: [(&[f64], usize, &Norm); 3] = [
             (&self.loads, n, &load_error),
@@ -662,7 +672,7 @@ impl Stepper {
         for ((values, components, norm), errors) in kinds.into_iter().zip(&mut by_kind) {
             let tails = &mut tails[..components];
             for (l, &p) in DEGREES.iter().enumerate().take(level + 1) {
-                self.levels[l].tails_and_rates(values, components, degree / p, &mut highest, tails);
+                self.levels[l].tails_and_rates(values, components, degree / p, tails);
                 for (j, &(tail, rate)) in tails.iter().enumerate() {
                     errors[l] = errors[l].max(norm(j, tail, p));
                     if l == level {
@@ -674,13 +684,13 @@ impl Stepper {
                 }
             }
         }
+        self.tails = tails;
         // Each jump's change of the load, at its own degree whatever the step's.
         for switched in &self.switched[..self.switched_count] {
             for error in &mut by_kind[0] {
                 *error = error.max(switched.error);
             }
         }
-        self.highest = highest;
         let [load, whole, forced] = by_kind;
         let errors = std::array::from_fn(|l| load[l].max(whole[l].min(forced[l])));
         (errors, whole[level] <= forced[level].max(WHOLE_STATE_ERROR))
