@@ -41,6 +41,7 @@ use crate::physics::stepper::{Forcing, Stepper, DEGREE};
 use crate::physics::walker::{validate_mass, StandingPerson, Walker, WalkerOnDeck};
 use crate::physics::walker_breaks::{event_is_break, first_break, loads_deck};
 use nalgebra::Vector3;
+use std::cell::RefCell;
 
 mod reads;
 mod saved;
@@ -225,6 +226,9 @@ pub struct Engine {
     // step under way.
     active: Vec<ActiveWalker>,
     scratch: Scratch,
+    /// Work space of the reads, which take `&self` (its contents carry
+    /// nothing from one use to the next).
+    read_scratch: RefCell<Scratch>,
     /// The stepper's nodes, frozen once per step.
     frozen: Vec<FrozenLoad>,
     /// The jumps the step under way may meet, by time.
@@ -277,6 +281,7 @@ impl Engine {
             standing,
             active: Vec::new(),
             scratch: Scratch::new(n),
+            read_scratch: RefCell::new(Scratch::new(n)),
             frozen: vec![FrozenLoad::default(); DEGREE + 1],
             jumps: Vec::new(),
             jump_times: Vec::new(),

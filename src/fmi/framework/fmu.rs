@@ -350,8 +350,10 @@ impl<P: Physics> FmuModel for Fmu<P> {
     }
 
     fn advance_to(&mut self, time: f64) -> Result<Vec<String>, String> {
-        let before = self.outputs()?.clone();
-        self.cache = None;
+        self.outputs()?;
+        // The outputs before the step move out of the cache, which the
+        // step empties anyway.
+        let before = self.cache.take().expect("just filled");
         self.ready()?.advance_to(time)?;
         let after = self.outputs()?;
         Ok(P::events(&before, after, time))

@@ -33,7 +33,16 @@ impl Engine {
         report: Option<Report<'_>>,
     ) -> Result<(), SimError> {
         let n = self.coefficients.len();
-        let mut scratch = self.scratch.clone();
+        // The reads' own work space, unless a read is under way (a copy then).
+        let mut own;
+        let mut borrowed = self.read_scratch.try_borrow_mut();
+        let scratch = match borrowed.as_deref_mut() {
+            Ok(scratch) => scratch,
+            Err(_) => {
+                own = self.scratch.clone();
+                &mut own
+            }
+        };
         let samples = scratch.samples();
         // The shares of the step under way serve every walker whose
         // schedule and mass at the instant they were made for (so reusing
@@ -70,7 +79,7 @@ impl Engine {
         let (eta, eta_dot) = instant.y.split_at(n);
         // The schedules have taken the events at the instant: the load after it.
         let at = (instant.time, KinkSide::Ahead);
-        loading.accelerations(at, eta, eta_dot, eta_ddot, &mut scratch, report)
+        loading.accelerations(at, eta, eta_dot, eta_ddot, scratch, report)
     }
 
     /// `eta''`, every walker's contact and every port's force at `instant`
