@@ -1,11 +1,15 @@
 //! A minimal model on the framework: a decaying quantity x(t) = x0 e^(-t/tau)
 //! declared in a few rows, described, instantiated, stepped and saved, with
 //! the framework's defaults for everything else (description texts, input
-//! hand-over, the codec of a state of a few Reals).
+//! hand-over, the codec of a state of a few Reals). It counts the times
+//! its outputs are computed and reports each whole second it enters, to
+//! show that the outputs are computed only when read and that the events
+//! come from the marks.
 
 use hsi_walker::fmi::codec::{Reader, Writer};
 use hsi_walker::fmi::framework::fmu::Fmu;
 use hsi_walker::fmi::framework::*;
+use std::cell::Cell;
 use std::sync::LazyLock;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,9 +22,14 @@ struct Config {
 struct Decay {
     config: Config,
     t: f64,
+    /// How many times the outputs were computed.
+    outputs_made: Cell<u32>,
 }
 
-static TABLE: LazyLock<Table<Config, f64>> = LazyLock::new(|| {
+/// `x`, and how many times the outputs were computed, this one included.
+type Outputs = (f64, f64);
+
+static TABLE: LazyLock<Table<Config, Outputs>> = LazyLock::new(|| {
     Table::new(
         Config { x0: 1.0, tau: 2.0 },
         vec![
@@ -34,7 +43,9 @@ static TABLE: LazyLock<Table<Config, f64>> = LazyLock::new(|| {
                 "Time constant",
                 |c: &mut Config| &mut c.tau,
             ),
-            Row::output("x", "m", "x0 exp(-t/tau)", |x: &f64| *x).derivatives(vec![]),
+            Row::output("x", "m", "x0 exp(-t/tau)", |o: &Outputs| o.0).derivatives(vec![]),
+            Row::output("made", "1", "Outputs computed so far", |o: &Outputs| o.1)
+                .derivatives(vec![]),
         ],
     )
 });
@@ -43,14 +54,17 @@ static KIND: ModelKind = ModelKind::of::<Decay>();
 impl Physics for Decay {
     const NAME: &'static str = "Decay";
     type Config = Config;
-    type Outputs = f64;
-    fn table() -> &'static Table<Config, f64> {
+    type Outputs = Outputs;
+    /// The whole seconds elapsed.
+    type Marks = u64;
+    fn table() -> &'static Table<Config, Outputs> {
         &TABLE
     }
     fn build(config: &Config, _: SolverOptions) -> Result<Self, ParamError> {
         Ok(Self {
             config: *config,
             t: 0.0,
+            outputs_made: Cell::new(0),
         })
     }
     fn advance_to(&mut self, t: f64) -> Result<(), String> {
@@ -60,8 +74,19 @@ impl Physics for Decay {
     fn time(&self) -> f64 {
         self.t
     }
-    fn outputs(&self, _: &InputsOf<Self>) -> f64 {
-        self.config.x0 * (-self.t / self.config.tau).exp()
+    fn outputs(&self, _: &InputsOf<Self>) -> Outputs {
+        self.outputs_made.set(self.outputs_made.get() + 1);
+        let x = self.config.x0 * (-self.t / self.config.tau).exp();
+        (x, f64::from(self.outputs_made.get()))
+    }
+    fn marks(&self, _: &InputsOf<Self>) -> u64 {
+        self.t as u64
+    }
+    fn events(before: &u64, after: &u64, time: f64) -> Vec<String> {
+        (before != after)
+            .then(|| format!("second {after} began by t = {time}"))
+            .into_iter()
+            .collect()
     }
     fn plain_state(&mut self) -> Vec<&mut f64> {
         vec![&mut self.t]
@@ -84,6 +109,28 @@ fn a_minimal_model_is_described_and_steps() {
     let mut x = [0.0];
     model.get_reals(&[2], &mut x).unwrap();
     assert_eq!(x[0], 3.0 * (-2.0f64).exp());
+}
+
+#[test]
+fn outputs_are_computed_when_first_read_and_events_come_from_the_marks() {
+    let mut model = Fmu::<Decay>::new().unwrap();
+    let mut messages = Vec::new();
+    for k in 1..=5 {
+        messages.extend(model.advance_to(0.5 * f64::from(k)).unwrap());
+    }
+    assert_eq!(
+        messages,
+        ["second 1 began by t = 1", "second 2 began by t = 2"]
+    );
+    // Five steps, no output computed: the first read computes them once.
+    let mut values = [0.0; 2];
+    model.get_reals(&[2, 3], &mut values).unwrap();
+    assert_eq!(values, [(-2.5f64 / 2.0).exp(), 1.0]);
+    model.get_reals(&[3], &mut values[..1]).unwrap();
+    assert_eq!(values[0], 1.0, "kept until the next step");
+    model.advance_to(3.0).unwrap();
+    model.get_reals(&[3], &mut values[..1]).unwrap();
+    assert_eq!(values[0], 2.0, "made afresh after a step");
 }
 
 #[test]

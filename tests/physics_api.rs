@@ -5,8 +5,9 @@ mod common;
 
 use common::*;
 use hsi_walker::physics::{
-    BeamDeck, Gait, ParamError, Simulation, SolverOptions, StateError, WalkerSetup,
+    BeamDeck, Gait, Marks, ParamError, Simulation, SolverOptions, StateError, WalkerSetup,
 };
+use std::collections::HashSet;
 
 fn moderate() -> Simulation {
     paper_simulation(
@@ -456,4 +457,39 @@ fn lightly_damped_modes_keep_decaying_long_after_the_crossing() {
         an_hour_later < 1e-14,
         "modes 2-3 stalled at {an_hour_later:e}"
     );
+}
+
+#[test]
+fn the_marks_are_the_discrete_outputs_before_during_and_after_a_crossing() {
+    // From before its start time, off the deck, on, and off again beyond it.
+    let gait = Gait::PAPER_FAST;
+    let mut sim = Simulation::new(
+        BeamDeck::PAPER.build().unwrap(),
+        WalkerSetup {
+            start_time: 0.5,
+            start_position: -2.0,
+            ..WalkerSetup::default()
+        },
+        gait,
+        100.0,
+        SolverOptions::default(),
+    )
+    .unwrap();
+    let end = 0.5 + crossing_time(&gait) + 2.0;
+    let mut seen = (HashSet::new(), HashSet::new(), HashSet::new());
+    for k in 0..=(end / 0.01) as usize {
+        sim.advance_to(k as f64 * 0.01).unwrap();
+        let (marks, outputs) = (sim.marks(), sim.outputs());
+        let expected = Marks {
+            step_index: outputs.step_index,
+            walking: outputs.walking,
+            on_deck: outputs.on_deck,
+        };
+        assert_eq!(marks, expected, "t = {}", sim.time());
+        seen.0.insert(marks.step_index);
+        seen.1.insert(marks.walking);
+        seen.2.insert(marks.on_deck);
+    }
+    let counts = (seen.0.len(), seen.1.len(), seen.2.len());
+    assert!(counts.0 > 50 && counts.1 == 2 && counts.2 == 2, "{counts:?}");
 }

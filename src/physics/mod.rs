@@ -39,6 +39,6 @@ pub mod weighting;
 pub use deck::{BeamDeck, ModalDeck, ModalProperties, ModeSample, ModeShapes};
 pub use error::{ParamError, SimError, StateError};
 pub use gait::{Gait, GaitField};
-pub use simulation::{Outputs, Simulation, SolverOptions, WalkerSetup};
+pub use simulation::{Marks, Outputs, Simulation, SolverOptions, WalkerSetup};
 pub use tabulated::{AxisShape, ShapeTableError, TabulatedShapes};
 pub use walker::{Direction, StandingPerson};

@@ -5,6 +5,7 @@ use crate::physics::coupled::convective_acceleration;
 use crate::physics::deck::ModeSample;
 use crate::physics::engine::{Engine, Instant};
 use crate::physics::ports::{DeckOutputs, PortOutputs, SurfaceMotion};
+use crate::physics::walker::Walker;
 use nalgebra::Vector3;
 
 /// Everything the model reports at the current instant.
@@ -35,6 +36,35 @@ pub struct Outputs {
     pub walking: bool,
 }
 
+/// The discrete outputs of a walker: what an FMU's event messages compare
+/// from one step to the next, known without the deck's state or the
+/// walker's contact.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Marks {
+    pub step_index: u64,
+    pub walking: bool,
+    pub on_deck: bool,
+}
+
+/// Walker `j`'s [`Marks`] at the engine's time: those of
+/// [`walker_outputs`] there.
+pub fn walker_marks(engine: &Engine, j: usize) -> Marks {
+    marks_of(engine, &engine.walker_now(j), j).0
+}
+
+/// The marks of walker `j` on `walker`'s schedule, and its stance foot.
+fn marks_of(engine: &Engine, walker: &Walker, j: usize) -> (Marks, [f64; 2]) {
+    let step = walker.current_step();
+    let contact_point = engine.frame(j).stance_foot(&step);
+    let shapes = engine.deck().shapes();
+    let marks = Marks {
+        step_index: step.index,
+        walking: walker.started,
+        on_deck: walker.started && shapes.contains(contact_point[0], contact_point[1]),
+    };
+    (marks, contact_point)
+}
+
 /// The outputs of walker `j` at `instant`.
 pub fn walker_outputs(engine: &Engine, instant: &Instant, j: usize) -> Outputs {
     let (eta_ddot, contacts, _) = engine.contacts_at(instant);
@@ -44,11 +74,12 @@ pub fn walker_outputs(engine: &Engine, instant: &Instant, j: usize) -> Outputs {
     let walker = instant.walkers[j];
     let frame = engine.frame(j);
     let step = walker.current_step();
-    let contact_point = frame.stance_foot(&step);
+    let (marks, contact_point) = marks_of(engine, &walker, j);
     let mut outputs = Outputs {
         contact_point,
-        step_index: step.index,
-        walking: walker.started,
+        step_index: marks.step_index,
+        walking: marks.walking,
+        on_deck: marks.on_deck,
         ..Outputs::default()
     };
     if !walker.started {
@@ -57,8 +88,6 @@ pub fn walker_outputs(engine: &Engine, instant: &Instant, j: usize) -> Outputs {
         // The contact holds the COM's motion from the reference and shapes
         // its load was evaluated with (on a kink, the side the footprint
         // heads into, as for `eta''`).
-        let shapes = engine.deck().shapes();
-        outputs.on_deck = shapes.contains(contact_point[0], contact_point[1]);
         if outputs.on_deck {
             outputs.contact_force = contact.force.into();
         }

@@ -8,8 +8,8 @@ use crate::physics::engine::{Engine, ModalSampler};
 use crate::physics::error::{ParamError, SimError, StateError};
 use crate::physics::gait::Gait;
 pub use crate::physics::integrator::{SolverOptions, Statistics};
-use crate::physics::outputs::walker_outputs;
-pub use crate::physics::outputs::Outputs;
+use crate::physics::outputs::{walker_marks, walker_outputs};
+pub use crate::physics::outputs::{Marks, Outputs};
 use crate::physics::walker::Step;
 use crate::physics::walker::WalkerOnDeck;
 pub use crate::physics::walker::WalkerSetup;
@@ -109,6 +109,12 @@ impl Simulation {
     /// The outputs at `time()`.
     pub fn outputs(&self) -> Outputs {
         walker_outputs(&self.engine, &self.engine.instant(), 0)
+    }
+
+    /// The discrete fields of [`Simulation::outputs`] at `time()`, without
+    /// the deck's state or the contact.
+    pub fn marks(&self) -> Marks {
+        walker_marks(&self.engine, 0)
     }
 
     /// First and second time derivatives of every `f64` field of

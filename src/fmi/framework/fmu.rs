@@ -350,13 +350,14 @@ impl<P: Physics> FmuModel for Fmu<P> {
     }
 
     fn advance_to(&mut self, time: f64) -> Result<Vec<String>, String> {
-        self.outputs()?;
-        // The outputs before the step move out of the cache, which the
-        // step empties anyway.
-        let before = self.cache.take().expect("just filled");
+        // The marks, not the outputs: those are computed when read.
+        self.ready()?;
+        self.sync_inputs()?;
+        let marks = |fmu: &Self| fmu.physics.as_ref().expect("built").marks(&fmu.inputs);
+        let before = marks(self);
+        self.cache = None;
         self.ready()?.advance_to(time)?;
-        let after = self.outputs()?;
-        Ok(P::events(&before, after, time))
+        Ok(P::events(&before, &marks(self), time))
     }
 
     fn refresh(&mut self) -> Result<(), String> {

@@ -39,6 +39,8 @@ pub trait Physics: Clone + Debug + Send + Sized + 'static {
     type Config: Clone + Debug + PartialEq + Send + Sync + 'static;
     /// Everything the outputs are read from at one instant.
     type Outputs: Clone + Debug + Send + 'static;
+    /// See [`Physics::marks`] (`()` for a physics without events).
+    type Marks: Debug + Default + Send + 'static;
 
     fn table() -> &'static Table<Self::Config, Self::Outputs>;
     fn about() -> About {
@@ -71,8 +73,14 @@ pub trait Physics: Clone + Debug + Send + Sized + 'static {
     fn output_rates(&self, _inputs: &InputsOf<Self>, _order: i32) -> Option<Self::Outputs> {
         None
     }
+    /// What the messages of a step's discrete changes compare
+    /// ([`Physics::events`]), taken before and after every step: cheap,
+    /// so that the outputs are computed only when read.
+    fn marks(&self, _inputs: &InputsOf<Self>) -> Self::Marks {
+        Self::Marks::default()
+    }
     /// Messages for the discrete changes of one step.
-    fn events(_before: &Self::Outputs, _after: &Self::Outputs, _time: f64) -> Vec<String> {
+    fn events(_before: &Self::Marks, _after: &Self::Marks, _time: f64) -> Vec<String> {
         Vec::new()
     }
     /// The dynamic state as places of Reals, for the default codec: a

@@ -627,6 +627,7 @@ impl<D: CrowdDeck> Physics for Crowd<D> {
     const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = CrowdConfig<D>;
     type Outputs = CrowdOutputs;
+    type Marks = ();
 
     fn table() -> &'static Table<CrowdConfig<D>, O> {
         D::table()

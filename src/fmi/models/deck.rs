@@ -450,6 +450,7 @@ impl<D: PortsDeck> Physics for Deck<D> {
     const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = DeckConfig<D>;
     type Outputs = DeckFmuOutputs;
+    type Marks = ();
 
     fn table() -> &'static Table<DeckConfig<D>, O> {
         D::table()

@@ -366,6 +366,7 @@ impl Physics for Pedestrian {
     const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = PedestrianConfig;
     type Outputs = WalkerLoad;
+    type Marks = (u64, bool);
 
     fn table() -> &'static Table<C, O> {
         &TABLE
@@ -445,12 +446,14 @@ impl Physics for Pedestrian {
         rates.get(index).copied()
     }
 
-    fn events(before: &O, after: &O, time: f64) -> Vec<String> {
-        super::walking_events(
-            (before.step_index, before.walking),
-            (after.step_index, after.walking),
-            time,
-        )
+    /// From the outputs, which need no deck state here.
+    fn marks(&self, inputs: &InputsOf<Self>) -> (u64, bool) {
+        let outputs = self.outputs(inputs);
+        (outputs.step_index, outputs.walking)
+    }
+
+    fn events(before: &(u64, bool), after: &(u64, bool), time: f64) -> Vec<String> {
+        super::walking_events(*before, *after, time)
     }
 
     fn write_state(&self, out: &mut Vec<u8>) {

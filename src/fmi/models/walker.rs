@@ -7,7 +7,7 @@ use crate::fmi::framework::{
     read, About, Causality, InputsOf, ModelKind, Physics, Registered, Row, Table, Variable,
 };
 use crate::physics::simulation::Statistics;
-use crate::physics::{BeamDeck, Outputs, ParamError, Simulation, SolverOptions, StateError};
+use crate::physics::{BeamDeck, Marks, Outputs, ParamError, Simulation, SolverOptions, StateError};
 use std::sync::LazyLock;
 
 /// `modelName` and `modelIdentifier`.
@@ -329,6 +329,7 @@ impl Physics for Walker {
     const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = WalkerConfig;
     type Outputs = WalkerOutputs;
+    type Marks = Marks;
 
     fn table() -> &'static Table<WalkerConfig, O> {
         &TABLE
@@ -394,7 +395,11 @@ impl Physics for Walker {
         })
     }
 
-    fn events(before: &O, after: &O, time: f64) -> Vec<String> {
+    fn marks(&self, _inputs: &InputsOf<Self>) -> Marks {
+        self.simulation.marks()
+    }
+
+    fn events(before: &Marks, after: &Marks, time: f64) -> Vec<String> {
         walker_events(before, after, time)
     }
 
@@ -442,8 +447,7 @@ pub(super) fn apply_walker_values(
 
 /// Messages for the walker's start, foot changes and the stance foot
 /// leaving or reaching the deck.
-pub(super) fn walker_events(before: &O, after: &O, time: f64) -> Vec<String> {
-    let (before, after) = (&before.outputs, &after.outputs);
+pub(super) fn walker_events(before: &Marks, after: &Marks, time: f64) -> Vec<String> {
     let mut messages = super::walking_events(
         (before.step_index, before.walking),
         (after.step_index, after.walking),

@@ -11,7 +11,8 @@ use crate::fmi::models::rows::{self, WalkerValues};
 use crate::fmi::models::walker::{self as hsi, WalkerOutputs};
 use crate::physics::response_metrics::{MetricsSettings, ResponseMetrics};
 use crate::physics::{
-    ModalDeck, ModalProperties, ParamError, Simulation, SolverOptions, StateError, TabulatedShapes,
+    Marks, ModalDeck, ModalProperties, ParamError, Simulation, SolverOptions, StateError,
+    TabulatedShapes,
 };
 use std::sync::{Arc, LazyLock};
 
@@ -205,6 +206,7 @@ impl Physics for BridgeWalker {
     const OUTPUT_RATE_ORDER: i32 = 2;
     type Config = C;
     type Outputs = O;
+    type Marks = Marks;
 
     /// The paper's beam as a deck file; a deck's own table comes with its
     /// [`kind`].
@@ -264,7 +266,11 @@ impl Physics for BridgeWalker {
         })
     }
 
-    fn events(before: &O, after: &O, time: f64) -> Vec<String> {
+    fn marks(&self, _inputs: &InputsOf<Self>) -> Marks {
+        self.simulation.marks()
+    }
+
+    fn events(before: &Marks, after: &Marks, time: f64) -> Vec<String> {
         hsi::walker_events(before, after, time)
     }
 
