@@ -9,6 +9,12 @@ use hsi_walker::physics::{
 };
 use std::collections::HashSet;
 
+/// A 100 kg walker set up as `setup` on the paper's beam.
+fn paper_walker(setup: WalkerSetup, gait: Gait) -> Simulation {
+    let deck = BeamDeck::PAPER.build().unwrap();
+    Simulation::new(deck, setup, gait, 100.0, SolverOptions::default()).unwrap()
+}
+
 fn moderate() -> Simulation {
     paper_simulation(
         Gait::PAPER_MODERATE,
@@ -337,18 +343,12 @@ fn a_new_mass_acts_at_once() {
 
 #[test]
 fn before_its_start_time_the_walker_is_absent() {
-    let mut sim = Simulation::new(
-        BeamDeck::PAPER.build().unwrap(),
-        WalkerSetup {
-            start_time: 2.5,
-            start_position: 10.0,
-            ..WalkerSetup::default()
-        },
-        Gait::PAPER_MODERATE,
-        100.0,
-        SolverOptions::default(),
-    )
-    .unwrap();
+    let setup = WalkerSetup {
+        start_time: 2.5,
+        start_position: 10.0,
+        ..WalkerSetup::default()
+    };
+    let mut sim = paper_walker(setup, Gait::PAPER_MODERATE);
     sim.advance_to(2.4).unwrap();
     let waiting = sim.outputs();
     assert!(!waiting.walking && !waiting.on_deck);
@@ -371,17 +371,11 @@ fn before_its_start_time_the_walker_is_absent() {
 #[test]
 fn a_walker_starting_before_the_deck_loads_it_from_its_first_step_on_it() {
     let gait = Gait::PAPER_MODERATE;
-    let mut sim = Simulation::new(
-        BeamDeck::PAPER.build().unwrap(),
-        WalkerSetup {
-            start_position: -2.0,
-            ..WalkerSetup::default()
-        },
-        gait,
-        100.0,
-        SolverOptions::default(),
-    )
-    .unwrap();
+    let setup = WalkerSetup {
+        start_position: -2.0,
+        ..WalkerSetup::default()
+    };
+    let mut sim = paper_walker(setup, gait);
     let period = gait.step_period();
     // Steps 0-1 have feet at -1.65 and -0.95 m; step 2's foot (-0.25 m) too; step 3 at 0.45 m.
     sim.advance_to(2.5 * period).unwrap();
@@ -463,18 +457,12 @@ fn lightly_damped_modes_keep_decaying_long_after_the_crossing() {
 fn the_marks_are_the_discrete_outputs_before_during_and_after_a_crossing() {
     // From before its start time, off the deck, on, and off again beyond it.
     let gait = Gait::PAPER_FAST;
-    let mut sim = Simulation::new(
-        BeamDeck::PAPER.build().unwrap(),
-        WalkerSetup {
-            start_time: 0.5,
-            start_position: -2.0,
-            ..WalkerSetup::default()
-        },
-        gait,
-        100.0,
-        SolverOptions::default(),
-    )
-    .unwrap();
+    let setup = WalkerSetup {
+        start_time: 0.5,
+        start_position: -2.0,
+        ..WalkerSetup::default()
+    };
+    let mut sim = paper_walker(setup, gait);
     let end = 0.5 + crossing_time(&gait) + 2.0;
     let mut seen = (HashSet::new(), HashSet::new(), HashSet::new());
     for k in 0..=(end / 0.01) as usize {
@@ -491,5 +479,8 @@ fn the_marks_are_the_discrete_outputs_before_during_and_after_a_crossing() {
         seen.2.insert(marks.on_deck);
     }
     let counts = (seen.0.len(), seen.1.len(), seen.2.len());
-    assert!(counts.0 > 50 && counts.1 == 2 && counts.2 == 2, "{counts:?}");
+    assert!(
+        counts.0 > 50 && counts.1 == 2 && counts.2 == 2,
+        "{counts:?}"
+    );
 }
