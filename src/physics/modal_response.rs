@@ -79,7 +79,7 @@ pub struct StepWeights {
     columns: Vec<f64>,
     /// `[(m - 1) * modes + k]`: the effect on `eta_k` and on `eta_k'` at
     /// `theta_m h` of a unit load of mode `k` held over the step (the sums
-    /// of the rows of `on_value` and `on_rate`).
+    /// of mode `k`'s column entries for node `m` over the loads' nodes).
     held: Vec<[f64; 2]>,
 }
 
@@ -147,6 +147,7 @@ impl StepWeights {
         rule: &GapRule,
     ) -> Self {
         let count = nodes.theta.len();
+        assert!(count <= MAX_NODES, "at most {MAX_NODES} nodes");
         let gaps = count - 1;
         let modes = oscillators.len();
         let points = rule.points.len();
@@ -463,7 +464,8 @@ pub fn rest_response_points(degree: usize) -> usize {
     degree / 2 + 10
 }
 
-/// Most nodes a load interpolant may have in [`response_from_rest`].
+/// Most nodes a load interpolant may have in [`response_from_rest`] and
+/// in [`StepWeights`].
 const MAX_NODES: usize = 33;
 
 /// `sums = sum_i scales[i] columns[i]`, the columns of `sums.len()`
@@ -481,7 +483,7 @@ fn sum_of_scaled_columns(columns: &[f64], scales: &[f64], sums: &mut [f64]) {
                 *sum += weight * scale;
             }
         }
-        sums[start..whole.min(start + LANES)].copy_from_slice(&lanes);
+        sums[start..start + LANES].copy_from_slice(&lanes);
     }
     for (j, sum) in sums.iter_mut().enumerate().skip(whole) {
         *sum = (columns.chunks_exact(length).zip(scales))
