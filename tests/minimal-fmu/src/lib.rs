@@ -32,6 +32,7 @@ impl Physics for Lag {
     const NAME: &'static str = "Lag";
     type Config = Lag;
     type Outputs = Lag;
+    type Marks = ();
     fn table() -> &'static Table<Lag, Lag> {
         &TABLE
     }
